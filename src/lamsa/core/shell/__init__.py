@@ -1,0 +1,1 @@
+"""The linearized curved shell (dynamic beam) of the paper."""

@@ -1,0 +1,62 @@
+"""Registry of the paper's figures: one function per figure, run by ``lamsa reproduce``.
+
+A figure module ``lamsa.figures.<topic>`` decorates its functions with
+:func:`register`; each function has the signature ``func(outdir: Path, quick: bool)
+-> list[Path]`` and writes its file(s) into ``outdir``.  ``quick=True`` is the
+coarse setting used by ``make demo`` and the tests.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+__all__ = ["Figure", "register", "registry", "FIGURE_MODULES"]
+
+# Modules that register figures; missing ones are skipped so issues land independently.
+FIGURE_MODULES = (
+    "release",
+    "phase",
+    "efficiency",
+    "elastica",
+    "protocols",
+    "airborne",
+    "nonlinear",
+)
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A reproducible figure: ``name`` (file stem), the paper figure it shows, its maker."""
+
+    name: str
+    paper_ref: str
+    make: Callable[[Path, bool], list[Path]]
+    description: str = ""
+
+
+_REGISTRY: dict[str, Figure] = {}
+
+
+def register(name: str, paper_ref: str, description: str = ""):
+    """Decorator adding a figure function to the registry under ``name``."""
+
+    def deco(func):
+        if name in _REGISTRY and _REGISTRY[name].make is not func:
+            raise RuntimeError(f"figure {name!r} registered twice")
+        _REGISTRY[name] = Figure(name, paper_ref, func, description or (func.__doc__ or "").strip())
+        return func
+
+    return deco
+
+
+def registry() -> dict[str, Figure]:
+    """All registered figures, importing every available figure module first."""
+    for mod in FIGURE_MODULES:
+        modname = f"lamsa.figures.{mod}"
+        if importlib.util.find_spec(modname) is not None:
+            importlib.import_module(modname)
+    return dict(_REGISTRY)

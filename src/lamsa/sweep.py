@@ -1,0 +1,1 @@
+"""Parameter sweeps (filled in by the phase-diagram issue)."""
