@@ -1,0 +1,406 @@
+"""Compiled kernels of the discrete inextensible rod (beyond the paper).
+
+The rod has ``N`` edges of length ``ds = 1/N`` between ``N + 1`` nodes with lumped
+masses (``ds/2`` at the ends, ``ds`` inside).  Positions are Cartesian; the edge
+lengths and (in the contact phase) the end heights are holonomic constraints
+enforced exactly by RATTLE (Andersen 1983; Leimkuhler & Reich 2004, sec. 7.2).
+Bending is the discrete elastica energy ``sum_j (phi_j - kappa ds)^2 / (2 ds)`` with
+``phi_j`` the turning angle between edges ``j-1`` and ``j``.  The anisotropic drag
+(``H/2`` along, ``H`` across the rod, per unit mass) is treated with the trapezoidal
+rule: explicit in the first half kick, implicit in the second.  All constraint
+systems are tridiagonal in the ordering ``[contact 0, edge 0 .. edge N-1, contact N]``.
+
+Units: lengths by l, time by (rho h l^4/(E I))^(1/2), forces by E I/l^2,
+energies by E I/l.  The derivation is in docs/nonlinear.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["integrate", "bending_energy", "bending_forces"]
+
+
+@njit(cache=True)
+def _thomas(a, b, c, d, out):
+    """Solve a tridiagonal system (sub a, diag b, super c, rhs d) into ``out``."""
+    n = b.shape[0]
+    cp = np.empty(n)
+    dp = np.empty(n)
+    cp[0] = c[0] / b[0]
+    dp[0] = d[0] / b[0]
+    for i in range(1, n):
+        den = b[i] - a[i] * cp[i - 1]
+        cp[i] = c[i] / den if i < n - 1 else 0.0
+        dp[i] = (d[i] - a[i] * dp[i - 1]) / den
+    out[n - 1] = dp[n - 1]
+    for i in range(n - 2, -1, -1):
+        out[i] = dp[i] - cp[i] * out[i + 1]
+
+
+@njit(cache=True)
+def bending_energy(x, z, kappa, ds):
+    """Discrete bending energy sum_j (phi_j - kappa ds)^2/(2 ds) [E I/l]."""
+    n = x.shape[0] - 1
+    e = 0.0
+    for j in range(1, n):
+        ax = x[j] - x[j - 1]
+        az = z[j] - z[j - 1]
+        bx = x[j + 1] - x[j]
+        bz = z[j + 1] - z[j]
+        phi = math.atan2(ax * bz - az * bx, ax * bx + az * bz)
+        e += (phi - kappa * ds) ** 2
+    return 0.5 * e / ds
+
+
+@njit(cache=True)
+def bending_forces(x, z, kappa, ds, fx, fz):
+    """Add minus the gradient of the bending energy to (fx, fz)."""
+    n = x.shape[0] - 1
+    for j in range(1, n):
+        ax = x[j] - x[j - 1]
+        az = z[j] - z[j - 1]
+        bx = x[j + 1] - x[j]
+        bz = z[j + 1] - z[j]
+        phi = math.atan2(ax * bz - az * bx, ax * bx + az * bz)
+        cj = (phi - kappa * ds) / ds
+        a2 = ax * ax + az * az
+        b2 = bx * bx + bz * bz
+        # d(alpha_b)/d r_{j+1} = (-bz, bx)/|b|^2 ; d(alpha_a)/d r_j = (-az, ax)/|a|^2
+        pbx = -bz / b2
+        pbz = bx / b2
+        pax = -az / a2
+        paz = ax / a2
+        # phi = alpha_b - alpha_a
+        fx[j + 1] -= cj * pbx
+        fz[j + 1] -= cj * pbz
+        fx[j] -= cj * (-pbx - pax)
+        fz[j] -= cj * (-pbz - paz)
+        fx[j - 1] -= cj * pax
+        fz[j - 1] -= cj * paz
+
+
+@njit(cache=True)
+def _forces(x, z, m, kappa, ds, g, latch, ic, fx, fz):
+    n = x.shape[0] - 1
+    for j in range(n + 1):
+        fx[j] = 0.0
+        fz[j] = -m[j] * g
+    fz[ic] += latch
+    bending_forces(x, z, kappa, ds, fx, fz)
+
+
+@njit(cache=True)
+def _tangents(x, z, tx, tz):
+    n = x.shape[0] - 1
+    for j in range(n + 1):
+        lo = j - 1 if j > 0 else 0
+        hi = j + 1 if j < n else n
+        dx = x[hi] - x[lo]
+        dz = z[hi] - z[lo]
+        r = math.sqrt(dx * dx + dz * dz)
+        tx[j] = dx / r
+        tz[j] = dz / r
+
+
+@njit(cache=True)
+def _drag_power(vx, vz, m, tx, tz, H):
+    """Dissipated power sum_j m_j H v.(I - t t/2).v [E I/(l t0)]."""
+    p = 0.0
+    for j in range(vx.shape[0]):
+        vt = vx[j] * tx[j] + vz[j] * tz[j]
+        p += m[j] * H * (vx[j] * vx[j] + vz[j] * vz[j] - 0.5 * vt * vt)
+    return p
+
+
+@njit(cache=True)
+def integrate(x, z, vx, vz, m, ds, kappa, g, H, dt, fvals, latch0, ic, contact,
+              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every):
+    """Advance the rod with RATTLE until a stop event or ``n_max`` steps.
+
+    Parameters
+    ----------
+    x, z, vx, vz : ndarray (N+1,)
+        Node positions and velocities, updated in place (the state at the last
+        accepted time).
+    m : ndarray (N+1,)
+        Lumped masses.
+    kappa : float
+        Natural curvature (signed, -K for the arch) [1/l].
+    g : float
+        Weight per unit mass (K/beta in rod units).
+    fvals : ndarray (n_max+1,)
+        Release protocol f(t_n), multiplying ``latch0`` (the latch force on node
+        ``ic``; zero it to switch the latch off).
+    contact : bool
+        Whether both ends are held on the floor (bilateral during the step; the
+        sign of the reaction is monitored).
+    stop : int
+        0: stop when an end reaction becomes negative (lift-off); 1: stop when the
+        vertical velocity of the centre of mass becomes <= 0 (apex); 2: never.
+    mu0_prev, mun_prev : float
+        Velocity multipliers of the two contacts at the initial time (for the
+        symmetric reaction estimate), nan if unknown.
+
+    Returns
+    -------
+    n_done : int
+        Number of accepted steps; the state arrays hold time n_done*dt.
+    event : int
+        1 if the stop event was met at step n_done (the sample n_done is the first
+        one past the event), 0 otherwise, -1 if a Newton solve failed.
+    series : ndarray (n_max+1, 10)
+        Per accepted time: R0, RN, Vcom, zcom, Ebend, Egrav, Ekin, Ediss, Wlatch, zc.
+    frames : ndarray (n_frames, 2, N+1)
+        Node positions every ``frame_every`` steps (empty if ``frame_every`` is 0).
+    """
+    n = x.shape[0] - 1
+    nc = n + 2
+    w = 1.0 / m
+    h = 0.5 * dt * dt
+    series = np.full((n_max + 1, 10), np.nan)
+    if frame_every > 0:
+        frames = np.empty((n_max // frame_every + 1, 2, n + 1))
+    else:
+        frames = np.empty((0, 2, n + 1))
+    fx = np.empty(n + 1)
+    fz = np.empty(n + 1)
+    tx = np.empty(n + 1)
+    tz = np.empty(n + 1)
+    xs = np.empty(n + 1)
+    zs = np.empty(n + 1)
+    xn = np.empty(n + 1)
+    zn = np.empty(n + 1)
+    dxe = np.empty(n)
+    dze = np.empty(n)
+    lam = np.zeros(nc)
+    dl = np.empty(nc)
+    sa = np.empty(nc)
+    sb = np.empty(nc)
+    sc = np.empty(nc)
+    rhs = np.empty(nc)
+    vhx = np.empty(n + 1)
+    vhz = np.empty(n + 1)
+    # C_j = (dt/2) w_j A_j^{-1}, A_j^{-1} = an I + (at - an) t t^T
+    cxx = np.empty(n + 1)
+    cxz = np.empty(n + 1)
+    czz = np.empty(n + 1)
+
+    _forces(x, z, m, kappa, ds, g, latch0 * fvals[0], ic, fx, fz)
+    _tangents(x, z, tx, tz)
+    ediss = 0.0
+    wlatch = 0.0
+    pdrag = _drag_power(vx, vz, m, tx, tz, H)
+    mu0 = mu0_prev
+    mun = mun_prev
+    n_frame = 0
+    event = 0
+    step = 0
+    while True:
+        # ---- energies and observables at time step*dt
+        ek = 0.0
+        eg = 0.0
+        vcom = 0.0
+        zcom = 0.0
+        for j in range(n + 1):
+            ek += 0.5 * m[j] * (vx[j] * vx[j] + vz[j] * vz[j])
+            eg += m[j] * g * z[j]
+            vcom += m[j] * vz[j]
+            zcom += m[j] * z[j]
+        series[step, 2] = vcom
+        series[step, 3] = zcom
+        series[step, 4] = bending_energy(x, z, kappa, ds)
+        series[step, 5] = eg
+        series[step, 6] = ek
+        series[step, 7] = ediss
+        series[step, 8] = wlatch
+        series[step, 9] = z[ic]
+        if frame_every > 0 and step % frame_every == 0:
+            for j in range(n + 1):
+                frames[n_frame, 0, j] = x[j]
+                frames[n_frame, 1, j] = z[j]
+            n_frame += 1
+        if stop == 1 and step > 0 and vcom <= 0.0:
+            event = 1
+            break
+        if step >= n_max:
+            break
+        # ---- first half kick + drift (unconstrained), explicit drag
+        for j in range(n + 1):
+            vt = vx[j] * tx[j] + vz[j] * tz[j]
+            adx = -H * (vx[j] - 0.5 * vt * tx[j])
+            adz = -H * (vz[j] - 0.5 * vt * tz[j])
+            xs[j] = x[j] + dt * vx[j] + h * (w[j] * fx[j] + adx)
+            zs[j] = z[j] + dt * vz[j] + h * (w[j] * fz[j] + adz)
+        for i in range(n):
+            dxe[i] = x[i + 1] - x[i]
+            dze[i] = z[i + 1] - z[i]
+        # ---- Newton for the position multipliers
+        for k in range(nc):
+            lam[k] = 0.0
+        ok = False
+        for _it in range(50):
+            # positions from lam
+            for j in range(n + 1):
+                gx = 0.0
+                gz = 0.0
+                if j > 0:
+                    gx += 2.0 * lam[j] * dxe[j - 1]  # edge j-1 has index j in lam
+                    gz += 2.0 * lam[j] * dze[j - 1]
+                if j < n:
+                    gx -= 2.0 * lam[j + 1] * dxe[j]
+                    gz -= 2.0 * lam[j + 1] * dze[j]
+                if contact and j == 0:
+                    gz += lam[0]
+                if contact and j == n:
+                    gz += lam[n + 1]
+                xn[j] = xs[j] - h * w[j] * gx
+                zn[j] = zs[j] - h * w[j] * gz
+            res = 0.0
+            for i in range(n):
+                Dx = xn[i + 1] - xn[i]
+                Dz = zn[i + 1] - zn[i]
+                gi = Dx * Dx + Dz * Dz - ds * ds
+                res = max(res, abs(gi) / (ds * ds))
+                k = i + 1
+                rhs[k] = -gi
+                sb[k] = -4.0 * h * (w[i] + w[i + 1]) * (Dx * dxe[i] + Dz * dze[i])
+                sc[k] = 4.0 * h * w[i + 1] * (Dx * dxe[i + 1] + Dz * dze[i + 1]) if i < n - 1 else 0.0
+                sa[k] = 4.0 * h * w[i] * (Dx * dxe[i - 1] + Dz * dze[i - 1]) if i > 0 else 0.0
+                if i == 0:
+                    sa[k] = 2.0 * h * w[0] * Dz if contact else 0.0
+                if i == n - 1:
+                    sc[k] = -2.0 * h * w[n] * Dz if contact else 0.0
+            if contact:
+                rhs[0] = -zn[0]
+                sb[0] = -h * w[0]
+                sc[0] = 2.0 * h * w[0] * dze[0]
+                rhs[n + 1] = -zn[n]
+                sb[n + 1] = -h * w[n]
+                sa[n + 1] = -2.0 * h * w[n] * dze[n - 1]
+                res = max(res, abs(zn[0]) / ds, abs(zn[n]) / ds)
+            else:
+                rhs[0] = 0.0
+                sb[0] = 1.0
+                sc[0] = 0.0
+                rhs[n + 1] = 0.0
+                sb[n + 1] = 1.0
+                sa[n + 1] = 0.0
+            sa[0] = 0.0
+            sc[n + 1] = 0.0
+            if res < newton_tol:
+                ok = True
+                break
+            _thomas(sa, sb, sc, rhs, dl)
+            for k in range(nc):
+                lam[k] += dl[k]
+        if not ok:
+            event = -1
+            break
+        # ---- reaction at time step*dt (average of the two RATTLE multipliers)
+        if contact:
+            if math.isnan(mu0):
+                r0 = -lam[0]
+                rn = -lam[n + 1]
+            else:
+                r0 = -0.5 * (lam[0] + mu0)
+                rn = -0.5 * (lam[n + 1] + mun)
+            series[step, 0] = r0
+            series[step, 1] = rn
+            if stop == 0 and step > 0 and min(r0, rn) < 0.0:
+                event = 1
+                break
+        # ---- accept positions, half-step velocities
+        zc_old = z[ic]
+        f_old = latch0 * fvals[step]
+        for j in range(n + 1):
+            vhx[j] = (xn[j] - x[j]) / dt
+            vhz[j] = (zn[j] - z[j]) / dt
+            x[j] = xn[j]
+            z[j] = zn[j]
+        f_new = latch0 * fvals[step + 1]
+        wlatch += 0.5 * (f_old + f_new) * (z[ic] - zc_old)
+        _forces(x, z, m, kappa, ds, g, f_new, ic, fx, fz)
+        _tangents(x, z, tx, tz)
+        # ---- second half kick: implicit drag, velocity constraints
+        an = 1.0 / (1.0 + 0.5 * dt * H)
+        at = 1.0 / (1.0 + 0.25 * dt * H)
+        for j in range(n + 1):
+            s = 0.5 * dt * w[j]
+            cxx[j] = s * (an + (at - an) * tx[j] * tx[j])
+            cxz[j] = s * (at - an) * tx[j] * tz[j]
+            czz[j] = s * (an + (at - an) * tz[j] * tz[j])
+            ux = vhx[j] + 0.5 * dt * w[j] * fx[j]
+            uz = vhz[j] + 0.5 * dt * w[j] * fz[j]
+            # vt~ = A^{-1} u  (stored in vx, vz)
+            ut = ux * tx[j] + uz * tz[j]
+            vx[j] = an * ux + (at - an) * ut * tx[j]
+            vz[j] = an * uz + (at - an) * ut * tz[j]
+        for i in range(n):
+            dxe[i] = x[i + 1] - x[i]
+            dze[i] = z[i + 1] - z[i]
+        for i in range(n):
+            k = i + 1
+            dx_ = dxe[i]
+            dz_ = dze[i]
+            # d.C_j.d' helper inline
+            cl = dx_ * (cxx[i] * dx_ + cxz[i] * dz_) + dz_ * (cxz[i] * dx_ + czz[i] * dz_)
+            cr = dx_ * (cxx[i + 1] * dx_ + cxz[i + 1] * dz_) + dz_ * (cxz[i + 1] * dx_ + czz[i + 1] * dz_)
+            sb[k] = -(cl + cr)
+            if i < n - 1:
+                ex = dxe[i + 1]
+                ez = dze[i + 1]
+                sc[k] = dx_ * (cxx[i + 1] * ex + cxz[i + 1] * ez) + dz_ * (cxz[i + 1] * ex + czz[i + 1] * ez)
+            else:
+                sc[k] = -(dx_ * cxz[n] + dz_ * czz[n]) if contact else 0.0
+            if i > 0:
+                ex = dxe[i - 1]
+                ez = dze[i - 1]
+                sa[k] = dx_ * (cxx[i] * ex + cxz[i] * ez) + dz_ * (cxz[i] * ex + czz[i] * ez)
+            else:
+                sa[k] = (dx_ * cxz[0] + dz_ * czz[0]) if contact else 0.0
+            rhs[k] = -(dx_ * (vx[i + 1] - vx[i]) + dz_ * (vz[i + 1] - vz[i]))
+        if contact:
+            sb[0] = -czz[0]
+            sc[0] = cxz[0] * dxe[0] + czz[0] * dze[0]
+            rhs[0] = -vz[0]
+            sb[n + 1] = -czz[n]
+            sa[n + 1] = -(cxz[n] * dxe[n - 1] + czz[n] * dze[n - 1])
+            rhs[n + 1] = -vz[n]
+        else:
+            sb[0] = 1.0
+            sc[0] = 0.0
+            rhs[0] = 0.0
+            sb[n + 1] = 1.0
+            sa[n + 1] = 0.0
+            rhs[n + 1] = 0.0
+        sa[0] = 0.0
+        sc[n + 1] = 0.0
+        _thomas(sa, sb, sc, rhs, dl)
+        # v = vt~ - C G^T mu
+        for j in range(n + 1):
+            gx = 0.0
+            gz = 0.0
+            if j > 0:
+                gx += dl[j] * dxe[j - 1]
+                gz += dl[j] * dze[j - 1]
+            if j < n:
+                gx -= dl[j + 1] * dxe[j]
+                gz -= dl[j + 1] * dze[j]
+            if contact and j == 0:
+                gz += dl[0]
+            if contact and j == n:
+                gz += dl[n + 1]
+            vx[j] -= cxx[j] * gx + cxz[j] * gz
+            vz[j] -= cxz[j] * gx + czz[j] * gz
+        if contact:
+            mu0 = dl[0]
+            mun = dl[n + 1]
+        pnew = _drag_power(vx, vz, m, tx, tz, H)
+        ediss += 0.5 * dt * (pdrag + pnew)
+        pdrag = pnew
+        step += 1
+    return step, event, series, frames[:n_frame], mu0, mun
