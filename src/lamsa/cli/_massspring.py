@@ -1,0 +1,56 @@
+"""``lamsa massspring``: lift-off of the 1D mass-spring LaMSA model (SI "mass-spring")."""
+
+from __future__ import annotations
+
+import sys
+
+from ._common import print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "massspring",
+        help="jump time and velocity of the 1D mass-spring LaMSA model (SI eq:massspring_Z1)",
+    )
+    p.add_argument("--protocol", choices=("exponential", "linear", "cosine"),
+                   default="exponential", help="latch release F(T)/F0 (SI eq:relaxation)")
+    p.add_argument("--beta", type=float, required=True, help="k l0/(m1 g) > 0")
+    p.add_argument("--gamma", type=float, default=0.1, help="damping Gamma >= 0 (default 0.1)")
+    p.add_argument("--mu", type=float, default=0.1, help="mass ratio m2/m1 >= 0 (default 0.1)")
+    p.add_argument("--tau", type=float, required=True, help="release time scale tau >= 0")
+    p.add_argument("--method", choices=("exact", "closed_form", "numerical"), default="exact",
+                   help="solution used by the lift-off finder (default exact)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from lamsa.core.massspring import MassSpringParams, jump
+    from lamsa.core.release import get_protocol
+
+    params = MassSpringParams(args.beta, args.gamma, args.mu)
+    protocol = get_protocol(args.protocol, args.tau)
+    res = jump(params, protocol, method=args.method)
+    if args.json:
+        print_json({
+            "protocol": args.protocol,
+            "beta": params.beta,
+            "gamma": params.gamma,
+            "mu": params.mu,
+            "tau": protocol.tau,
+            "jumped": bool(res.jumped),
+            "t_jump": res.T_jump if res.jumped else None,
+            "velocity": res.velocity if res.jumped else None,
+        })
+    else:
+        print(f"1D mass-spring: protocol={args.protocol} beta={params.beta:g} "
+              f"gamma={params.gamma:g} mu={params.mu:g} tau={protocol.tau:g}")
+        if res.jumped:
+            print(f"  jumps at T_jump = {res.T_jump:.10g} with velocity Z1' = {res.velocity:.10g}")
+        else:
+            print("  does not jump")
+        print(f"  {res.message}")
+    if res.status == "undecided":  # neither a lift-off nor a certificate: say so, exit 1
+        print(f"lamsa massspring: undecided: {res.message}", file=sys.stderr)
+        return 1
+    return 0
