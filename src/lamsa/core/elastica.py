@@ -260,8 +260,8 @@ class ElasticaState:
 
     @property
     def pressing_force(self) -> float:
-        """Force pushing the centre towards the substrate, -sign * F0 (arch: 6 - 5/(8 beta))."""
-        return -self.sign * self.latch_force
+        """Force pushing the centre towards the substrate, -F0 (arch, linear: 6 - 5/(8 beta))."""
+        return -self.latch_force
 
 
 @dataclass(frozen=True)
