@@ -499,8 +499,8 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     height = nan
     t_apex = nan
     err = ledger_error(contact_ser)
-    all_times = tgrid[:n_done]
-    all_ser = contact_ser
+    all_times = times_c
+    all_ser = ser_c
     all_frames = frames
     if flight:
         tf = (4.0 * beta * max(V, 0.0) / K + 1.0) if t_flight_max is None else t_flight_max
@@ -511,6 +511,7 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
                                                    0.0, ic, False, nf, 1, np.nan, np.nan,
                                                    frame_every)
         ser_f = ser_f[: nf_done + 1].copy()
+        ser_f[0, 0:2] = ser_c[n_done, 0:2]  # the first negative reaction sample
         # continue the ledger: offsets of dissipation and latch work from the contact phase
         ser_f[:, 7] += ser_c[n_done, 7]
         ser_f[:, 8] += ser_c[n_done, 8]
@@ -522,8 +523,8 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
             zap = ser_f[i1 - 1, 3] + fr * (ser_f[i1, 3] - ser_f[i1 - 1, 3])
             height = float(zap - (ser_c[n_done - 1, 3] + frac * (zc0 - ser_c[n_done - 1, 3])))
             t_apex = float(tgrid[n_done] + dt * (i1 - 1 + fr))
-        all_times = np.concatenate((all_times, tgrid[n_done] + dt * np.arange(nf_done + 1)))
-        all_ser = np.concatenate((all_ser, ser_f))
+        all_times = np.concatenate((tgrid[:n_done], tgrid[n_done] + dt * np.arange(nf_done + 1)))
+        all_ser = np.concatenate((contact_ser, ser_f))
         if frame_every:
             frame_t = np.concatenate((frame_t[: len(frames)],
                                       tgrid[n_done] + dt * frame_every * np.arange(len(frames_f))))
@@ -543,9 +544,10 @@ class ConvergenceStudy:
 
     ``values[q]`` holds quantity q for each N in ``segments``; ``order[q]`` is
     log2((Q_N/4 - Q_N/2)/(Q_N/2 - Q_N)) from the last three, ``extrapolated[q]``
-    Q_N + (Q_N - Q_N/2)/(2^p - 1) with p the expected order 2 (the observed order is
-    reported, not used, so one noisy triple cannot spoil the extrapolation) and
-    ``error[q]`` |extrapolated - Q_N|, the error estimate of the finest run.
+    Q_N + (Q_N - Q_N/2)/(2^p - 1) with p the observed order when it is plausible
+    (0.5 < p < 4, ``order_used[q]``) and the nominal ``expected_order`` otherwise (an
+    erratic, non-monotone sequence), and ``error[q]`` |extrapolated - Q_N|, the error
+    estimate of the finest run.
     """
 
     segments: tuple[int, ...]
@@ -553,6 +555,7 @@ class ConvergenceStudy:
     order: dict
     extrapolated: dict
     error: dict
+    order_used: dict
     runs: tuple = field(repr=False)
 
 
@@ -580,12 +583,16 @@ def convergence_study(K: float, beta: float, tau: float, H: float = 0.0,
         "efficiency_percent": [r.efficiency_percent for r in runs],
         "stored_energy_linear_units": [r.latched.stored_energy_linear_units for r in runs],
     }
-    order, ext, err = {}, {}, {}
+    order, ext, err, used = {}, {}, {}, {}
     for key, v in qs.items():
         v = np.asarray(v, dtype=float)
         d1, d2 = v[-2] - v[-3], v[-1] - v[-2]
-        order[key] = float(np.log2(abs(d1 / d2))) if d2 != 0 else float("inf")
-        ext[key] = float(v[-1] + d2 / (2.0**expected_order - 1.0))
+        p = float(np.log2(abs(d1 / d2))) if d2 != 0 and d1 != 0 else float("nan")
+        order[key] = p
+        # observed order only for a monotone sequence with a plausible rate
+        pu = p if (0.5 < p < 4.0 and d1 * d2 > 0) else expected_order
+        used[key] = pu
+        ext[key] = float(v[-1] + d2 / (2.0**pu - 1.0))
         err[key] = float(abs(ext[key] - v[-1]))
-    return ConvergenceStudy(segs, {k: list(v) for k, v in qs.items()}, order, ext, err,
+    return ConvergenceStudy(segs, {k: list(v) for k, v in qs.items()}, order, ext, err, used,
                             tuple(runs))
