@@ -148,14 +148,14 @@ def test_small_K_agrees_with_linear_model_damped():
         assert abs(got - want) / abs(want) < 1e-3, (key, got, want)
 
 
-@pytest.mark.skipif(importlib.util.find_spec("lamsa.core.shell.modal") is None,
-                    reason="linear modal model not merged yet")
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+@pytest.mark.skipif(importlib.util.find_spec("lamsa.core.shell.jump") is None,
+                    reason="linear jump model not merged yet")
 def test_small_K_agrees_with_project_linear_model(small_K_study):  # pragma: no cover
-    from lamsa.core.shell import modal
+    # Against the project's linear model (lamsa.core.shell.jump), same 1e-3 tolerance.
+    from lamsa.core.shell.jump import jump
 
-    jump = getattr(modal, "jump", None)
-    if jump is None:
-        pytest.skip("modal.jump not available")
     lin = jump(10.0, 0.05, 0.0)
     ext = small_K_study.extrapolated
     assert abs(ext["efficiency_percent"] - lin.efficiency_percent) / lin.efficiency_percent < 1e-3

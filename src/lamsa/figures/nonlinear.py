@@ -1,0 +1,69 @@
+"""Figures of the non-linear rod (beyond the paper): efficiency and T_jump vs tau for
+K = 0.1, 1, 3 against the linear theory, and a filmstrip of one jump."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from lamsa.figures import register
+
+# The linear theory is drawn as the K -> 0 limit of the same rod (K = 0.01), which the tests
+# show equals the linear modal model to 1e-3; this keeps the figure independent of the
+# linear solver's run time and uses the identical discretisation, so the plotted gap between
+# the curves is the non-linear effect alone.
+_K_LINEAR = 0.01
+
+
+def _sweep(Ks, taus, beta, H, N):
+    from lamsa.core.rod import nonlinear_jump
+
+    out = {}
+    for K in Ks:
+        res = [nonlinear_jump(K, beta, t, H, n_segments=N, flight=False) for t in taus]
+        out[K] = res
+    return out
+
+
+@register("nonlinear_vs_linear", "beyond the paper (issue 8)",
+          "efficiency and T_jump vs tau of the non-linear rod for K = 0.1, 1, 3 vs linear theory")
+def nonlinear_vs_linear(outdir: Path, quick: bool) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    from lamsa.plotting.nonlinear import plot_vs_linear
+
+    beta, H = 10.0, 0.0
+    N = 16 if quick else 64
+    taus = np.logspace(-2, 0, 5 if quick else 17)
+    Ks = (0.1, 1.0, 3.0)
+    res = _sweep(Ks + (_K_LINEAR,), taus, beta, H, N)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax, q in zip(axes, ("efficiency_percent", "t_jump")):
+        curves = {K: [getattr(r, q) for r in res[K]] for K in Ks}
+        lin = {"tau": taus, "values": [getattr(r, q) for r in res[_K_LINEAR]]}
+        plot_vs_linear(taus, curves, lin, quantity=q, ax=ax)
+    fig.suptitle(f"Deep arch vs linear theory (beta = {beta:g}, H = {H:g}, N = {N})")
+    fig.tight_layout()
+    path = Path(outdir) / "nonlinear_vs_linear.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return [path]
+
+
+@register("nonlinear_filmstrip", "beyond the paper (issue 8)",
+          "filmstrip of one non-linear jump (K = 3) from release to apex")
+def nonlinear_filmstrip(outdir: Path, quick: bool) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    from lamsa.core.rod import nonlinear_jump
+    from lamsa.plotting.nonlinear import plot_filmstrip
+
+    N = 16 if quick else 64
+    r = nonlinear_jump(3.0, 10.0, 0.05, 0.0, n_segments=N, frame_every=50 if quick else 400)
+    fig, ax = plot_filmstrip(r, n_shots=8)
+    fig.tight_layout()
+    path = Path(outdir) / "nonlinear_filmstrip.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return [path]

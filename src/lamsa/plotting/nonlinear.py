@@ -1,0 +1,119 @@
+"""Plots of the non-linear rod (beyond the paper): shapes, filmstrip, ledger, comparisons.
+
+Matplotlib only; every function takes results and returns (fig, ax).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_filmstrip", "plot_ledger", "plot_vs_linear", "animate_jump"]
+
+
+def plot_filmstrip(result, n_shots: int = 8, ax=None):
+    """Snapshots of the rod from release to apex, offset horizontally, coloured by time."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(10, 3.2))
+    else:
+        fig = ax.figure
+    frames, times = result.frames, result.frame_times
+    if len(frames) == 0:
+        raise ValueError("the result holds no frames: run nonlinear_jump(..., frame_every=k)")
+    idx = np.unique(np.linspace(0, len(frames) - 1, n_shots).round().astype(int))
+    cmap = plt.get_cmap("viridis")
+    for k, i in enumerate(idx):
+        x, z = frames[i]
+        shift = 1.3 * k - x.mean() + 0.5
+        phase = "contact" if times[i] < result.t_jump else "flight"
+        ax.plot(x + shift, z, color=cmap(k / max(1, len(idx) - 1)), lw=2)
+        ax.plot(x[[0, -1]] + shift, z[[0, -1]], "o", ms=3, color="k")
+        ax.text(shift + 0.5, -0.08, f"T={times[i]:.3g}\n{phase}", ha="center", va="top",
+                fontsize=8)
+    ax.axhline(0.0, color="0.4", lw=1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / l (snapshots offset)")
+    ax.set_ylabel("z / l")
+    ax.set_title(f"Non-linear jump: K = {result.curvature_length:g}, beta = {result.beta:g}, "
+                 f"tau = {result.tau:g}, H = {result.damping:g} "
+                 f"(T_jump = {result.t_jump:.3g}, efficiency {result.efficiency_percent:.3g} %)")
+    ax.set_ylim(bottom=-0.25)
+    return fig, ax
+
+
+def plot_ledger(result, ax=None):
+    """Energy ledger vs time: bending, gravity, kinetic, dissipated, latch work, total."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 4))
+    else:
+        fig = ax.figure
+    led = result.ledger()
+    t = led["time"]
+    for key, c in (("bending", "C0"), ("gravity", "C1"), ("kinetic", "C2"),
+                   ("dissipated", "C3"), ("latch_work", "C4"), ("total", "k")):
+        ax.plot(t, led[key], color=c, label=key.replace("_", " "))
+    ax.axvline(result.t_jump, color="0.5", ls=":", label="lift-off")
+    ax.set_xlabel("T")
+    ax.set_ylabel("energy [E I / l]")
+    ax.set_title(f"Energy ledger (closes to {result.energy_error:.1e} E0)")
+    ax.legend(fontsize=8)
+    return fig, ax
+
+
+def plot_vs_linear(tau, curves: dict, linear: dict | None = None, quantity="efficiency_percent",
+                   ax=None):
+    """``curves[K] = values`` of ``quantity`` vs ``tau``; ``linear`` the linear theory."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 4))
+    else:
+        fig = ax.figure
+    for i, (K, vals) in enumerate(sorted(curves.items())):
+        ax.plot(tau, vals, "o-", ms=3, color=f"C{i}", label=f"non-linear, K = {K:g}")
+    if linear is not None:
+        ax.plot(linear["tau"], linear["values"], "k--", lw=1.5, label="linear theory")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"release time $\tau$")
+    ax.set_ylabel({"efficiency_percent": "efficiency [%]",
+                   "t_jump": r"$T_{\rm jump}$"}.get(quantity, quantity))
+    ax.legend(fontsize=8)
+    return fig, ax
+
+
+def animate_jump(result, path, fps: int = 24):
+    """Write a GIF (pillow) or MP4 (ffmpeg) of the stored frames of ``result``."""
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
+    frames, times = result.frames, result.frame_times
+    if len(frames) == 0:
+        raise ValueError("the result holds no frames")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    xs, zs = frames[:, 0], frames[:, 1]
+    ax.set_xlim(xs.min() - 0.1, xs.max() + 0.1)
+    ax.set_ylim(-0.05, max(zs.max(), 0.3) + 0.1)
+    ax.set_aspect("equal")
+    ax.axhline(0.0, color="0.4", lw=1)
+    ax.set_xlabel("x / l")
+    ax.set_ylabel("z / l")
+    (line,) = ax.plot([], [], lw=2.5, color="C0")
+    text = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top")
+    ax.set_title(f"K = {result.curvature_length:g}, beta = {result.beta:g}, tau = {result.tau:g}")
+
+    def update(i):
+        line.set_data(xs[i], zs[i])
+        phase = "contact" if times[i] < result.t_jump else "flight"
+        text.set_text(f"T = {times[i]:.3f} ({phase})")
+        return line, text
+
+    anim = animation.FuncAnimation(fig, update, frames=len(frames), blit=True)
+    path = str(path)
+    writer = animation.PillowWriter(fps=fps) if path.lower().endswith(".gif") else \
+        animation.FFMpegWriter(fps=fps)
+    anim.save(path, writer=writer)
+    plt.close(fig)
+    return fig, ax
