@@ -60,7 +60,7 @@ def nonlinear_filmstrip(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.plotting.nonlinear import plot_filmstrip
 
     N = 16 if quick else 64
-    r = nonlinear_jump(3.0, 10.0, 0.05, 0.0, n_segments=N, frame_every=50 if quick else 400)
+    r = nonlinear_jump(3.0, 10.0, 0.05, 0.0, n_segments=N, frame_every=20 if quick else 100)
     fig, ax = plot_filmstrip(r, n_shots=8)
     fig.tight_layout()
     path = Path(outdir) / "nonlinear_filmstrip.png"

@@ -21,7 +21,12 @@ def plot_filmstrip(result, n_shots: int = 8, ax=None):
     frames, times = result.frames, result.frame_times
     if len(frames) == 0:
         raise ValueError("the result holds no frames: run nonlinear_jump(..., frame_every=k)")
-    idx = np.unique(np.linspace(0, len(frames) - 1, n_shots).round().astype(int))
+    # a few shots of the contact phase (release), the rest spread over the flight
+    n_c = int(np.searchsorted(times, result.t_jump))
+    k_c = min(max(2, n_shots // 3), n_c) if n_c > 0 else 0
+    idx_c = np.linspace(0, max(n_c - 1, 0), k_c).round().astype(int) if k_c else []
+    idx_f = np.linspace(n_c, len(frames) - 1, max(1, n_shots - k_c)).round().astype(int)
+    idx = np.unique(np.concatenate((idx_c, idx_f)).astype(int))
     cmap = plt.get_cmap("viridis")
     for k, i in enumerate(idx):
         x, z = frames[i]
@@ -30,7 +35,7 @@ def plot_filmstrip(result, n_shots: int = 8, ax=None):
         ax.plot(x + shift, z, color=cmap(k / max(1, len(idx) - 1)), lw=2)
         ax.plot(x[[0, -1]] + shift, z[[0, -1]], "o", ms=3, color="k")
         ax.text(shift + 0.5, -0.08, f"T={times[i]:.3g}\n{phase}", ha="center", va="top",
-                fontsize=8)
+                fontsize=7)
     ax.axhline(0.0, color="0.4", lw=1)
     ax.set_aspect("equal")
     ax.set_xlabel("x / l (snapshots offset)")
