@@ -1,0 +1,445 @@
+"""Does the linear shell jump, when, and how efficiently (SI "Jumping behavior", "Efficiency").
+
+Implements the jump criterion of SI eq:R (first T > 0 with R(T) = 0), the take-off
+kinetic energy K_trans = V^2/2 with V = d/dT int_0^1 Z dX, and the efficiency
+100 K_trans / E0 (SI eq:stored_energy).  Beyond the paper: the series is converged
+to a stated tolerance with a rigorous tail bound, the first root is certified
+(:mod:`lamsa.core.liftoff`), and "no jump" is certified without a time window:
+
+* H > 0 (or an over-damped mode): R(T) -> 1/(2 beta); a rigorous bound on what is
+  left of the release and of the oscillation gives a time T* after which R > 0.
+* small H, all modes under-damped: R = 1/(2b) - F0 [f K' + e^{-HT/2} Q(T)] where Q is
+  within d1 T + d0 of the exactly periodic Q0 (frequencies (n pi)^2, period 2/pi);
+  a certified lower bound of Q0 over one period closes the argument (for H = 0 the
+  drift vanishes and R is periodic once the release transient has decayed).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import check_int, check_positive
+from ..liftoff import first_zero
+from .modal import ModalSeries, ShellParameters, modes_for_tolerance, paper_mode_count
+
+__all__ = ["JumpResult", "jump", "resolve_modes", "DEFAULT_RTOL"]
+
+#: default tolerance on R, relative to the latched reaction R0 = 1/(2 beta) - F0/2
+DEFAULT_RTOL = 1e-6
+#: modes used for tau = 0, where the series of R converges only conditionally
+TAU0_MODES = (201, 401, 801)
+
+STATUS_OK = 0
+STATUS_UNCERTIFIED = 1
+STATUS_UNDETERMINED = 2
+
+
+@dataclass(frozen=True)
+class JumpResult:
+    """One solve of the linear shell's release (frozen; ``status``/``message`` say how it went).
+
+    Attributes
+    ----------
+    jumped : bool
+        The end reaction reached zero.
+    t_jump : float
+        Lift-off time T_jump (nan if no jump) [-].
+    takeoff_velocity : float
+        V(T_jump), vertical centre-of-mass velocity at lift-off (nan if no jump) [-].
+    kinetic_energy : float
+        K_trans = V^2/2 (0 if no jump) [-].
+    efficiency_percent : float
+        100 K_trans / E0 (0 if no jump) [%].
+    margin : float
+        For a jump, the smallest local minimum of R before lift-off (nan if R falls
+        monotonically to zero); for no jump, the smallest R found (a proven lower bound
+        is ``margin_lower_bound``).
+    n_modes : int
+        Highest mode index n used (n = 1..n_modes; even modes vanish by symmetry).
+    mode_policy : str
+        'converged', 'paper' or 'fixed'.
+    truncation_bound : float
+        Rigorous bound on |R - R_N| for all T (inf for tau = 0).
+    t_jump_error : float
+        Error bound (tau > 0) or estimate (tau = 0) of T_jump.
+    certified : bool
+        The answer (root, no earlier root / no root at all) is proven for the full series.
+    """
+
+    beta: float
+    tau: float
+    H: float
+    sign: int
+    latch_force: float
+    stored_energy: float
+    jumped: bool
+    t_jump: float
+    takeoff_velocity: float
+    kinetic_energy: float
+    efficiency_percent: float
+    margin: float
+    margin_lower_bound: float
+    n_modes: int
+    mode_policy: str
+    truncation_bound: float
+    t_jump_error: float
+    certified: bool
+    status: int
+    message: str
+    n_evaluations: int = 0
+
+    @property
+    def success(self) -> bool:
+        return self.status == STATUS_OK
+
+    @property
+    def t_jump_over_T1(self) -> float:
+        """T_jump / T1 with T1 = 2 pi/omega_1 the fundamental period (SI "Phase diagram")."""
+        w1 = math.sqrt(max(math.pi**4 - 0.25 * self.H**2, 0.0))
+        return self.t_jump * w1 / (2 * math.pi) if w1 > 0 else math.nan
+
+    def as_dict(self) -> dict:
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def resolve_modes(params: ShellParameters, modes, rtol: float = DEFAULT_RTOL) -> tuple[int, str]:
+    """Mode count and policy name for ``modes`` in {'converged', 'paper', int}."""
+    if isinstance(modes, str):
+        if modes == "paper":
+            return paper_mode_count(params.tau), "paper"
+        if modes == "converged":
+            if params.tau == 0:
+                return TAU0_MODES[-1], "converged"
+            tol = rtol * max(abs(params.R0), params.R_inf)
+            return modes_for_tolerance(params, tol), "converged"
+        raise ValueError(f"modes must be 'converged', 'paper' or a positive integer, got {modes!r}")
+    return check_int("modes", modes, minimum=1), "fixed"
+
+
+def _sampling_step(series: ModalSeries) -> float:
+    p = series.params
+    scales = [1.0 / math.pi**2]
+    if p.tau > 0:
+        scales.append(p.tau)
+    return min(scales) / 40.0
+
+
+def _search(series: ModalSeries, t0, t1, floor, coarse=None):
+    """Certified first zero of R_N on [t0, t1].
+
+    With a ``coarse`` series (n_max = M < N, tail bound eps_M) the search first clears
+    time with g = R_M - eps_M <= R_N, which is cheap, and evaluates the full series only
+    where g fails to stay positive (near lift-off or a grazing dip).
+    """
+    h = _sampling_step(series)
+    if coarse is None or coarse.n_max >= series.n_max:
+        return first_zero(series.reaction_force, series.lipschitz, t0, t1, h0=h * 1e-3,
+                          floor=floor, h_max=h)
+    eps_c = coarse.tail_bound()
+
+    def g(T):
+        return coarse.reaction_force(T) - eps_c
+
+    t = t0
+    pieces = []
+    while True:
+        s1 = first_zero(g, coarse.lipschitz, t, t1, h0=h * 1e-3, floor=floor, h_max=h)
+        pieces.append(s1)
+        if not s1.found:
+            return _combine(pieces, s1)
+        tc = s1.t_root
+        start = s1.t_low if not math.isnan(s1.t_low) and s1.t_low < tc else tc
+        # end of the stretch where g <= 0: there the full series is needed
+        te = tc
+        step = max(h * 0.05, 1e-9)
+        while te < t1:
+            te = min(te + step, t1)
+            if float(g(np.array([te]))[0]) > eps_c:
+                break
+            step *= 1.5
+        s2 = first_zero(series.reaction_force, series.lipschitz, start, te, h0=h * 1e-3,
+                        floor=floor, h_max=h)
+        pieces.append(s2)
+        if s2.found or te >= t1:
+            return _combine(pieces, s2)
+        t = te
+
+
+def _combine(pieces, last):
+    """Merge the pieces of a two-level search (coarse pieces' low stretches are re-searched
+    by the following fine piece, so only fine pieces' t_low count)."""
+    from dataclasses import replace
+
+    lbs = [p.lower_bound for p in pieces[1::2]] or [pieces[0].lower_bound]
+    lbs += [p.lower_bound for p in pieces[0::2] if p.lower_bound > 0]
+    lows = [p.t_low for p in pieces[1::2] if not math.isnan(p.t_low)]
+    if len(pieces) == 1:
+        lows = [pieces[0].t_low] if not math.isnan(pieces[0].t_low) else []
+    locs = [(p.min_local, p.t_min_local) for p in pieces if not math.isnan(p.min_local)]
+    best = min(locs) if locs else (math.nan, math.nan)
+    return replace(
+        last,
+        lower_bound=min(lbs),
+        min_sample=min(p.min_sample for p in pieces),
+        min_local=best[0],
+        t_min_local=best[1],
+        t_low=min(lows) if lows else math.nan,
+        n_evals=sum(p.n_evals for p in pieces),
+    )
+
+
+def _coarse_series(series: ModalSeries):
+    p = series.params
+    tol = 0.05 * min(p.R_inf, abs(p.R0))
+    M = modes_for_tolerance(p, tol)
+    return ModalSeries(p, M) if M < series.n_max // 2 else None
+
+
+def _refine_min(series: ModalSeries, t: float, h: float, t_end: float = math.inf) -> float:
+    """R at the local minimum near t (full series), by a bounded scalar minimisation."""
+    from scipy.optimize import minimize_scalar
+
+    if math.isnan(t):
+        return math.nan
+    a, b = max(0.0, t - 2 * h), min(t + 2 * h, t_end)
+    res = minimize_scalar(lambda x: float(series.reaction_force(np.array([x]))[0]),
+                          bounds=(a, b), method="bounded", options={"xatol": 1e-12})
+    return float(min(res.fun, series.reaction_force(np.array([t]))[0]))
+
+
+def _velocity(series: ModalSeries, t: float) -> float:
+    return float(series.com_velocity(np.array([t]))[0])
+
+
+def _q0_lower_bound(series: ModalSeries, floor_scale: float) -> float:
+    """Proven lower bound of -F0 Q0(T) over one period 2/pi."""
+    F0 = series.params.F0
+    P = 2.0 / math.pi
+    LQ = abs(F0) * series.Q0_lipschitz()
+    n = int(min(max(2000, LQ * P / max(floor_scale, 1e-12) * 2), 4_000_000))
+    T = np.linspace(0.0, P, n + 1)
+    vals = -F0 * series.Q0(T)
+    return float(vals.min()) - 0.5 * LQ * (P / n)
+
+
+def _certify_no_jump(series, eps, t_searched) -> tuple[bool, float]:
+    """Quasi-periodic certificate that R > 0 for all T >= t_searched (see module docstring)."""
+    p = series.params
+    Kp, d1, d0 = series.periodic_split()
+    m0 = _q0_lower_bound(series, 0.05 * p.R_inf)
+    f1 = math.exp(-t_searched / p.tau)
+    if p.H > 0:
+        drift = d1 * _sup_t_exp(-0.5 * p.H, t_searched) + d0 * math.exp(-0.5 * p.H * t_searched)
+        osc = min(0.0, m0 * math.exp(-0.5 * p.H * t_searched))
+    else:
+        drift = 0.0
+        osc = min(0.0, m0)
+    bound = p.R_inf - abs(p.F0 * Kp) * f1 + osc - abs(p.F0) * drift - eps
+    return bound > 0, bound
+
+
+def _sup_t_exp(m: float, Ta: float) -> float:
+    Tpk = 1.0 / (-m)
+    Ts = max(Ta, Tpk)
+    return Ts * math.exp(m * Ts)
+
+
+def jump(
+    beta: float,
+    tau: float,
+    H: float,
+    sign: int = -1,
+    modes="converged",
+    *,
+    rtol: float = DEFAULT_RTOL,
+) -> JumpResult:
+    """Lift-off time, take-off velocity and efficiency of the released linear shell.
+
+    Implements SI eq:R (first zero), SI "Efficiency of jumping" (K_trans, E0) with the
+    exponential release SI eq:latch.
+
+    Parameters
+    ----------
+    beta, tau, H : float
+        beta > 0, tau >= 0 (0 = instantaneous release), H >= 0 [-] (SI eq:groups).
+    sign : {-1, 1}
+        Curvature sign kappa0/|kappa0| (-1: the paper's arch).
+    modes : 'converged' | 'paper' | int
+        'converged' (default) takes enough modes for a rigorous tail bound
+        <= rtol * max(R0, 1/(2 beta)) on R; 'paper' the paper's
+        ceil(sqrt(2/(pi tau))); an integer that many (n = 1..modes).
+    rtol : float
+        Relative tolerance on R for 'converged'.
+
+    Returns
+    -------
+    JumpResult
+    """
+    params = ShellParameters(beta, tau, H, sign)
+    rtol = check_positive("rtol", rtol)
+    n_modes, policy = resolve_modes(params, modes, rtol)
+    if params.tau == 0:
+        return _jump_tau0(params, modes, policy, n_modes)
+    series = ModalSeries(params, n_modes)
+    eps = series.tail_bound()
+    res = _jump_series(series, eps, policy)
+    if policy == "converged" and res.jumped and not res.certified:
+        # an earlier dip came within the truncation bound: tighten once
+        n2 = modes_for_tolerance(params, eps * 1e-2)
+        if n2 > n_modes:
+            series = ModalSeries(params, n2)
+            res = _jump_series(series, series.tail_bound(), policy)
+    return res
+
+
+def _jump_series(series: ModalSeries, eps: float, policy: str) -> JumpResult:
+    p = series.params
+    P = 2.0 / math.pi
+    # time after which the transient bound alone proves R > 0 (H > 0)
+    t_star = math.inf
+    if p.H > 0 or series._over:
+        t_star = _time_bound(series)
+    periodic_ok = not series._over
+    # direct window: the release transient plus a few periods
+    t_release = p.tau * max(0.0, math.log(max(abs(p.F0), 1e-300) / (0.01 * p.R_inf))) + 2 * P
+    t1 = min(t_star, t_release) if periodic_ok else t_star
+    n_evals = 0
+    coarse = _coarse_series(series)
+    search = _search(series, 0.0, t1, eps, coarse)
+    n_evals += search.n_evals
+    cert_msg = ""
+    while not search.found:
+        if t1 >= t_star:
+            certified = math.isnan(search.t_low) and search.lower_bound > eps
+            break
+        ok, bound = _certify_no_jump(series, eps, t1)
+        if ok:
+            certified = math.isnan(search.t_low) and search.lower_bound > eps
+            break
+        t_next = min(t_star, 2 * t1 + P)
+        if t_next > 2000.0 / max(p.H, 1e-3) or t_next > 5e4:
+            certified = False
+            cert_msg = "could not prove that R stays positive after T = %.4g" % t1
+            break
+        more = _search(series, t1, t_next, eps, coarse)
+        n_evals += more.n_evals
+        search = _merge(search, more)
+        t1 = t_next
+    if search.found:
+        t_jump = search.t_root
+        V = _velocity(series, t_jump)
+        dR = abs(float(series.reaction_force_derivative(np.array([t_jump]))[0]))
+        err_up = eps / dR if dR > 0 else math.inf
+        err_low = t_jump - search.t_low if not math.isnan(search.t_low) else 0.0
+        t_err = max(err_up, err_low, 1e-15 * t_jump)
+        certified = not search.graze and t_err <= 1e-4 * max(t_jump, 1e-3)
+        K = 0.5 * V * V
+        msg = "lift-off certified" if certified else (
+            "lift-off found; an earlier dip of R came within the truncation bound "
+            "or touched zero (grazing)" if not search.graze else "grazing contact: R touches 0"
+        )
+        return JumpResult(
+            p.beta, p.tau, p.H, p.sign, p.F0, p.E0, True, t_jump, V, K, 100.0 * K / p.E0,
+            _refine_min(series, search.t_min_local, _sampling_step(series), t_jump), search.lower_bound,
+            series.n_max, policy, eps, t_err, certified,
+            STATUS_OK if certified else STATUS_UNCERTIFIED, msg, n_evals,
+        )
+    margin = min(search.min_sample, _refine_min(series, search.t_min_local, _sampling_step(series)))
+    status = STATUS_OK if certified else STATUS_UNDETERMINED
+    msg = "no jump: R > 0 for all T (certified)" if certified else ("no jump found; " + cert_msg)
+    return JumpResult(
+        p.beta, p.tau, p.H, p.sign, p.F0, p.E0, False, math.nan, math.nan, 0.0, 0.0, margin,
+        search.lower_bound, series.n_max, policy, eps, math.nan, certified, status, msg, n_evals,
+    )
+
+
+def _merge(first, second):
+    from dataclasses import replace
+
+    del replace
+    return _combine([first, second], second)
+
+
+def _time_bound(series: ModalSeries) -> float:
+    """Smallest (to 1%) T* with transient_bound(T*) < R_inf: R > 0 for all T >= T*."""
+    target = series.params.R_inf
+    lo, hi = 0.0, 1.0
+    while series.transient_bound(hi) >= target:
+        lo, hi = hi, 2 * hi
+        if hi > 1e7:
+            return math.inf
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if series.transient_bound(mid) >= target:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 0.01 * hi:
+            break
+    return hi
+
+
+def _jump_tau0(params: ShellParameters, modes, policy: str, n_modes: int) -> JumpResult:
+    """tau = 0: the series of R converges only conditionally; converge T_jump empirically."""
+    if policy == "converged":
+        results = [_jump_series_fixed(params, n) for n in TAU0_MODES]
+        best, prev = results[-1], results[-2]
+        if best.jumped and prev.jumped:
+            est = abs(best.t_jump - prev.t_jump)
+        else:
+            est = 0.0 if best.jumped == prev.jumped else math.inf
+        msg = (
+            "tau = 0: the modal series of R converges only conditionally; T_jump converged "
+            f"empirically (change {est:.2e} from n = {prev.n_modes} to {best.n_modes} modes), "
+            "lift-off certified for the truncated series only"
+        )
+        from dataclasses import replace
+
+        return replace(best, mode_policy="converged", t_jump_error=est, message=msg,
+                       status=STATUS_UNCERTIFIED, certified=False)
+    res = _jump_series_fixed(params, n_modes)
+    from dataclasses import replace
+
+    return replace(res, mode_policy=policy)
+
+
+def _jump_series_fixed(params: ShellParameters, n_modes: int) -> JumpResult:
+    series = ModalSeries(params, n_modes)
+    from dataclasses import replace
+
+    res = _jump_series_tau0(series)
+    return replace(res, certified=False, status=STATUS_UNCERTIFIED)
+
+
+def _jump_series_tau0(series: ModalSeries) -> JumpResult:
+    p = series.params
+    P = 2.0 / math.pi
+    t1 = P if p.H == 0 else max(P, _time_bound_truncated(series))
+    search = _search(series, 0.0, t1, 0.0)
+    if search.found:
+        t = search.t_root
+        V = _velocity(series, t)
+        K = 0.5 * V * V
+        return JumpResult(
+            p.beta, 0.0, p.H, p.sign, p.F0, p.E0, True, t, V, K, 100 * K / p.E0, search.min_local,
+            search.lower_bound, series.n_max, "fixed", math.inf, math.nan, False, 1,
+            "tau = 0: lift-off of the truncated series", search.n_evals,
+        )
+    return JumpResult(
+        p.beta, 0.0, p.H, p.sign, p.F0, p.E0, False, math.nan, math.nan, 0.0, 0.0,
+        search.min_sample, search.lower_bound, series.n_max, "fixed", math.inf, math.nan, False, 1,
+        "tau = 0: no lift-off of the truncated series", search.n_evals,
+    )
+
+
+def _time_bound_truncated(series: ModalSeries) -> float:
+    """For tau = 0, H > 0: T* after which the truncated oscillation cannot reach R = 0."""
+    p = series.params
+    amp = float(np.sum(np.abs(series._c) * (1 + 0.5 * p.H / np.maximum(series._w, 1e-300))))
+    ratio = abs(p.F0) * amp / p.R_inf
+    return 2.0 / p.H * math.log(max(ratio, 1.0)) + 1e-9 if p.H > 0 else math.inf
