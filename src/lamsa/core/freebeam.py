@@ -22,6 +22,7 @@ ends, see tests/test_freebeam.py).  All quantities are dimensionless.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -103,17 +104,23 @@ def _raw_mode(k: float, X: np.ndarray, derivative: int) -> np.ndarray:
     return k**m * (grow + decay + trig)
 
 
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(200)
+
+
+@functools.lru_cache(maxsize=256)
+def _norm_factor(k: float) -> float:
+    X = 0.5 * (_GL_NODES + 1.0)
+    val = _raw_mode(k, X, 0)
+    return 1.0 / math.sqrt(0.5 * float(np.sum(_GL_WEIGHTS * val * val)))
+
+
 def mode_norm_factor(k: float) -> float:
     """1 / sqrt(int_0^1 phi^2 dX) for the unnormalized mode phi of SI sec:experiments.
 
     Computed by Gauss-Legendre quadrature (beyond the paper); equals 1 to rounding
     for every root of cos k cosh k = 1 (a classical identity, checked in the tests).
     """
-    k = check_positive("k", k)
-    nodes, weights = np.polynomial.legendre.leggauss(200)
-    X = 0.5 * (nodes + 1.0)
-    val = _raw_mode(k, X, 0)
-    return 1.0 / math.sqrt(0.5 * float(np.sum(weights * val * val)))
+    return _norm_factor(check_positive("k", k))
 
 
 def freefree_mode(k: float, X, derivative: int = 0, *, normalize: bool = True) -> np.ndarray:
