@@ -504,7 +504,8 @@ class MOLLiftoff:
     efficiency_percent : float
         100 (V^2/2) / E0 (SI "Efficiency of jumping", E0 of SI eq:stored_energy) [%].
     error_estimate : float
-        |T_jump(N) - T_jump(N')|, N' = coarser basis (nan if not requested or no jump) [-].
+        max |T_jump(N) - T_jump(N')| over the coarser bases N' (nan if not requested or no
+        jump; inf if a coarser basis disagrees on whether the shell jumps) [-].
     velocity_error_estimate : float
         Same for V(T_jump) [-].
     n_grid : int
@@ -539,7 +540,7 @@ def _prepare(beta, tau, H, sign, protocol, n_grid, f_degree, f_rtol, dt_max):
     tau = check_nonnegative("tau", tau)
     H = check_nonnegative("H", H)
     sign = check_sign("sign", sign)
-    f_degree = check_int("f_degree", f_degree, minimum=4)
+    f_degree = check_int("f_degree", f_degree, minimum=2)
     f_rtol = check_positive("f_rtol", f_rtol)
     dt_max = check_positive("dt_max", dt_max)
     f, kinks, scale = _protocol_function(tau, protocol)
@@ -725,7 +726,7 @@ def liftoff_mol(beta: float, tau: float, H: float, *, sign: int = -1, protocol=N
                 t_max: float = 10.0, n_grid: int = DEFAULT_N_GRID,
                 f_degree: int = DEFAULT_F_DEGREE, f_rtol: float = DEFAULT_F_RTOL,
                 dt_max: float = DEFAULT_DT_MAX, error_estimate: bool = True,
-                n_coarse: int | None = None) -> MOLLiftoff:
+                n_coarse=None) -> MOLLiftoff:
     """Lift-off time, velocity and efficiency from the method-of-lines solver.
 
     Beyond the paper (reference for SI eq:R and SI "Efficiency of jumping"): the first
@@ -741,8 +742,10 @@ def liftoff_mol(beta: float, tau: float, H: float, *, sign: int = -1, protocol=N
     t_max : float
         Search window [0, t_max] [-].
     error_estimate : bool
-        Repeat with a coarser basis ``n_coarse`` (default round(2 n_grid/3)) and report the
-        differences.
+        Repeat with the coarser bases ``n_coarse`` (default round(2 N/3) and round(5 N/6))
+        and report the largest difference (the error oscillates with N, two coarse
+        levels bound its envelope better than one).
+    n_coarse : sequence of int, optional
 
     Returns
     -------
@@ -757,14 +760,20 @@ def liftoff_mol(beta: float, tau: float, H: float, *, sign: int = -1, protocol=N
     jumped = bool(np.isfinite(t))
     err = verr = float("nan")
     if error_estimate:
-        nc = n_coarse if n_coarse is not None else max(6, round(2 * sol.n_grid / 3))
-        _, tc, Vc, _ = _liftoff_once(beta, tau, H, sign, protocol, t_max, nc, f_degree,
-                                     f_rtol, dt_max)
-        if jumped and np.isfinite(tc):
-            err, verr = abs(t - tc), abs(V - Vc)
-        elif jumped != bool(np.isfinite(tc)):
-            err = verr = float("inf")
-            msg += "; the coarse basis disagrees on whether the shell jumps"
+        N = sol.n_grid
+        coarse = tuple(n_coarse) if n_coarse is not None else (round(2 * N / 3),
+                                                               round(5 * N / 6))
+        err = verr = 0.0
+        for nc in coarse:
+            _, tc, Vc, _ = _liftoff_once(beta, tau, H, sign, protocol, t_max, max(6, int(nc)),
+                                         f_degree, f_rtol, dt_max)
+            if jumped and np.isfinite(tc):
+                err, verr = max(err, abs(t - tc)), max(verr, abs(V - Vc))
+            elif jumped != bool(np.isfinite(tc)):
+                err = verr = float("inf")
+                msg += f"; the basis N' = {nc} disagrees on whether the shell jumps"
+        if not jumped:
+            err = verr = float("nan")
     E0 = statics.stored_energy(beta, sign)
     eff = 100.0 * 0.5 * V * V / E0 if jumped else float("nan")
     status = 0
