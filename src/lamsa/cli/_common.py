@@ -11,7 +11,7 @@ import numpy as np
 __all__ = ["UserError", "print_json", "parse_axis", "parse_modes", "to_jsonable"]
 
 
-class UserError(Exception):
+class UserError(ValueError):
     """A mistake in the user's input: printed as one line, exit status 2."""
 
 
@@ -87,16 +87,20 @@ def parse_axis(name: str, text: str, *, positive: bool = False) -> np.ndarray:
 
 
 def parse_modes(text: str):
-    """``converged`` | ``paper`` | a positive integer N."""
+    """``converged`` | ``paper`` | a positive integer N (an argparse ``type``)."""
+    import argparse
+
     text = str(text).strip()
     if text in ("converged", "paper"):
         return text
     try:
         n = int(text)
     except ValueError:
-        raise UserError(
-            f"--modes must be 'converged', 'paper' or a positive integer, got {text!r}"
+        raise argparse.ArgumentTypeError(
+            f"must be 'converged', 'paper' or a positive integer, got {text!r}"
         ) from None
     if n < 1:
-        raise UserError(f"--modes must be 'converged', 'paper' or a positive integer, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"must be 'converged', 'paper' or a positive integer, got {text!r}"
+        )
     return n
