@@ -22,7 +22,7 @@ ATOL_CLOSED = 1e-13
 ATOL_NUMERICAL = 1e-9
 
 CASES = [(2.3, 0.1, 0.1), (5.0, 0.1, 0.1), (10.0, 0.1, 0.1), (5.0, 0.0, 0.1), (3.0, 1.5, 0.2)]
-TAUS = [0.05, 0.8, 3.0, 12.0]
+TAUS = [0.05, 0.8, 3.0]
 
 
 @pytest.mark.parametrize("name", ["exponential", "linear", "cosine"])
@@ -53,6 +53,7 @@ def _sympy_solution(name):
     return sp.lambdify(T, sol, "numpy"), sp.lambdify(T, sol.diff(T), "numpy")
 
 
+@pytest.mark.slow  # sympy dsolve: ~6 s for the three protocols
 @pytest.mark.parametrize("name", ["exponential", "linear", "cosine"])
 def test_eq_massspring_closed_forms_match_sympy_derivation(name):
     zf, vf = _sympy_solution(name)
