@@ -774,6 +774,9 @@ def liftoff_mol(beta: float, tau: float, H: float, *, sign: int = -1, protocol=N
                 msg += f"; the basis N' = {nc} disagrees on whether the shell jumps"
         if not jumped:
             err = verr = float("nan")
+    if (protocol is None and tau == 0.0) or getattr(protocol, "kind", None) == "step":
+        msg += ("; instantaneous release: R(T) holds oscillations of every frequency the "
+                "basis carries, so T_jump depends on n_grid and dt_max (see error_estimate)")
     E0 = statics.stored_energy(beta, sign)
     eff = 100.0 * 0.5 * V * V / E0 if jumped else float("nan")
     status = 0
