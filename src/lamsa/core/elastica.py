@@ -66,6 +66,7 @@ __all__ = [
     "branch_end",
     "latched_state",
     "is_self_crossing",
+    "states_at_fixed_gravity",
 ]
 
 _RTOL = 1e-11  # integrator tolerances: residuals ~1e-10 keep 8+ digits in F0 and E0
@@ -785,3 +786,62 @@ def latched_state(
     if method == "elliptic":
         return solve_elliptic(K, sign, guess=(K * phi0, K * R), n_points=n_points)
     return solve_shooting(K, beta, sign, guess=(phi0, R), n_points=n_points)
+
+
+def states_at_fixed_gravity(gravity: float, K_values, sign: int = -1, n_points: int = 101):
+    """Latched states along K at fixed gravity parameter G = rho g A l^3/(E I) = K/beta.
+
+    Beyond the paper: a physical shell whose natural curvature changes at fixed material
+    and length (Fig. 3, SI Fig. "energy") has fixed G and beta = K/G.  Natural-parameter
+    continuation in K from the linear limit with step subdivision.  Each state carries its
+    own admissibility; once Newton fails (the fold of the branch) that point and every later
+    one get ``exists=False`` and ``status=3``.
+
+    Parameters
+    ----------
+    gravity : float
+        G = K/beta >= 0 [-] (0: weak gravity).
+    K_values : array_like
+        Increasing curvature-lengths > 0 [-].
+    """
+    gravity = check_real("gravity", gravity)
+    if gravity < 0:
+        raise ValueError(f"gravity must be >= 0 (allowed range: [0, inf)), got {gravity!r}")
+    K_values = np.asarray(K_values, dtype=float)
+    if K_values.ndim != 1 or np.any(K_values <= 0) or np.any(np.diff(K_values) <= 0):
+        raise ValueError("K_values must be increasing and > 0")
+    out = []
+    K_prev = float(K_values[0])
+    beta_of = (lambda K: math.inf) if gravity == 0 else (lambda K: K / gravity)  # noqa: E731
+    u, _, ok = _newton(_linear_guess(beta_of(K_prev), sign), K_prev, gravity / K_prev, sign)
+    alive = ok
+    for K in K_values:
+        if alive:
+            Kc, step = K_prev, K - K_prev
+            while Kc < K and alive:
+                Kn = min(K, Kc + step)
+                un, _, okn = _newton(u, Kn, gravity / Kn, sign, maxiter=8)
+                if okn and abs(un[0] - u[0]) < 0.2 * max(1.0, abs(u[0])):
+                    u, Kc = un, Kn
+                    step *= 1.5
+                else:
+                    step *= 0.5
+                    if step < 1e-3:
+                        alive = False
+            K_prev = K
+        if alive:
+            st = solve_shooting(K, beta_of(K), sign, guess=tuple(u), n_points=n_points)
+            alive = st.status != 1
+            if alive:
+                out.append(st)  # may be inadmissible (e.g. sagging at small beta)
+                continue
+        out.append(_missing(K, beta_of(K), sign, n_points))
+    return out
+
+
+def _missing(K, beta, sign, n_points):
+    nan = np.full(2 * n_points - 1, np.nan)
+    Fl, El = _linear_limits(beta, sign)
+    return ElasticaState(K, beta, sign, "shooting", nan, nan, nan, nan, nan, math.nan, math.nan,
+                         math.nan, math.nan, math.nan, Fl, El, math.nan, math.nan, False, False,
+                         3, f"beyond the end of the latched branch at K = {K:.6g}")

@@ -1,0 +1,101 @@
+"""Fig. 3 (latch force vs natural curvature) and the SI stored-energy figure.
+
+Larva geometry of :func:`lamsa.cases.larva` (square h x h section, the assumption that
+reproduces the printed 0.2 mN); E = 10, 9.25 and 14.9 kPa.  Linear theory: SI
+eq:discont_3rd_deriv and eq:stored_energy; non-linear: :mod:`lamsa.core.elastica` with
+gravity at the shell's fixed gravity parameter G = K/beta.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from lamsa.cases import LARVA_KAPPA0, LARVA_MODULI, larva
+from lamsa.core.elastica import latched_state, states_at_fixed_gravity
+from lamsa.core.shell.statics import latch_force, stored_energy
+from lamsa.figures import register
+
+_LABELS = {10e3: "E = 10 kPa", 9.25e3: "E = 9.25 kPa", 14.9e3: "E = 14.9 kPa"}
+
+
+@lru_cache(maxsize=2)
+def _curves(quick: bool):
+    """Dimensional force [mN] and energy [uJ] vs kappa0 [1/mm] for the three moduli."""
+    kappa = (np.linspace(0.3, 2.0, 6) if quick else np.linspace(0.05, 2.2, 60)) * 1e3  # [1/m]
+    out = []
+    for E in LARVA_MODULI.values():
+        c = larva(modulus=E)
+        r = c.results
+        K_max = r["curvature_length"]
+        beta_max = r["beta"]
+        gravity = K_max / beta_max  # fixed for a given shell
+        f_scale = r["max_latch_force_linear_mN"] / -latch_force(beta_max)  # [mN] per F at k_max
+        e_scale = r["stored_energy_linear_uJ"] / stored_energy(beta_max)
+        K = kappa / LARVA_KAPPA0 * K_max
+        beta = K / gravity
+        # scales: force ~ kappa0, energy ~ kappa0^2
+        fs = f_scale * kappa / LARVA_KAPPA0
+        es = e_scale * (kappa / LARVA_KAPPA0) ** 2
+        lin_F = -np.array([latch_force(b) for b in beta]) * fs
+        lin_E = np.array([stored_energy(b) for b in beta]) * es
+        sts = states_at_fixed_gravity(gravity, K, n_points=51)
+        nl_F = np.array([s.pressing_force if s.exists else np.nan for s in sts]) * fs
+        nl_E = np.array([s.stored_energy if s.exists else np.nan for s in sts]) * es
+        out.append(dict(E=E, label=_LABELS.get(E, f"E = {E / 1e3:g} kPa"), kappa=kappa * 1e-3,
+                        linF=lin_F, nlF=nl_F, linE=lin_E, nlE=nl_E, r=r))
+    return out
+
+
+@register("fig3_latch_force", "main text Fig. 3")
+def fig3_latch_force(outdir: Path, quick: bool) -> list[Path]:
+    """Latch force of the fully indented larva vs natural curvature, linear and non-linear."""
+    from lamsa.plotting.elastica import plot_curves_vs_curvature
+
+    cs = _curves(quick)
+    curves = [dict(label=c["label"], kappa=c["kappa"], linear=c["linF"], nonlinear=c["nlF"])
+              for c in cs]
+    fig, ax = plot_curves_vs_curvature(
+        curves, ylabel=r"latch force $f_0$ [mN]",
+        title="Latch force, L. biguttatus geometry (square section)")
+    ax.axvline(LARVA_KAPPA0 * 1e-3, color="0.5", ls=":", lw=1)
+    path = Path(outdir) / "fig3_latch_force.png"
+    fig.savefig(path, dpi=100 if quick else 200)
+    return [path]
+
+
+@register("si_stored_energy", "SI Fig. (stored energy, Larval Beetles)")
+def si_stored_energy(outdir: Path, quick: bool) -> list[Path]:
+    """Stored (bending + gravitational) energy vs natural curvature; grey symbols: one pair
+    of legs (kappa0_max/3) and dashed lines: the energy at kappa0_max."""
+    from lamsa.plotting.elastica import plot_curves_vs_curvature
+
+    cs = _curves(quick)
+    curves = [dict(label=c["label"], kappa=c["kappa"], linear=c["linE"], nonlinear=c["nlE"])
+              for c in cs]
+    markers = [dict(x=[LARVA_KAPPA0 * 1e-3 / 3],
+                    y=[c["r"]["stored_energy_per_pair_linear_uJ"]], marker=m,
+                    label=f"one pair of legs, {c['label']}")
+               for c, m in zip(cs, ("*", "o", "D"))]
+    hl = [c["r"]["stored_energy_linear_uJ"] for c in cs]
+    fig, ax = plot_curves_vs_curvature(
+        curves, ylabel=r"stored energy $e_0$ [$\mu$J]", markers=markers, hlines=hl,
+        title="Stored energy, L. biguttatus geometry (square section)")
+    path = Path(outdir) / "si_stored_energy.png"
+    fig.savefig(path, dpi=100 if quick else 200)
+    return [path]
+
+
+@register("elastica_shapes", "SI 'Non-linear model' (beyond the paper: shapes to the fold)")
+def elastica_shapes(outdir: Path, quick: bool) -> list[Path]:
+    """Latched weak-gravity shapes from the linear limit up to the fold of the branch."""
+    from lamsa.plotting.elastica import plot_shapes
+
+    Ks = (1.0, 6.0, 10.0, 12.5) if quick else (1.0, 4.0, 7.0, 10.0, 11.5, 12.5, 12.7)
+    sts = [latched_state(K) for K in Ks]
+    fig, ax = plot_shapes(sts, title=r"Latched elastica, weak gravity ($\beta\to\infty$)")
+    path = Path(outdir) / "elastica_shapes.png"
+    fig.savefig(path, dpi=100 if quick else 200)
+    return [path]
