@@ -147,8 +147,8 @@ def first_zero(
                     else:
                         stack.append((m, fm))
                     continue
-                La = max(lipschitz(a), 0.0)
-                lb = 0.5 * (fa + fb_ - La * (b_ - a))
+                # L was evaluated at the block start <= a and is non-increasing in time
+                lb = 0.5 * (fa + fb_ - L * (b_ - a))
                 if lb > 0:
                     lb_min = min(lb_min, lb)
                     if lb <= floor and math.isnan(t_low):

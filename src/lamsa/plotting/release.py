@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 
 def plot_release(T, R, X, Z_snapshots, T_snapshots, *, t_jump=None, title=None):

@@ -202,6 +202,7 @@ class ModalSeries:
         ]
         # split the under-damped modes for speed
         self._iu = np.flatnonzero(under)
+        self._lip_consts = None
 
     # ----------------------------------------------------------------- release
     def release(self, T):
@@ -387,34 +388,63 @@ class ModalSeries:
         return abs(p.F0) * (total + _tail_sum(p, self.n_max))
 
     def _over_sup(self, mode: _Overdamped, Ta: float, deriv: bool = False) -> float:
-        """sup_{T >= Ta} |h_n(T)| (or |h_n'|) for an over-damped mode, from mean-value bounds
-        |e[.,.]| <= T e^{m T}, |e[.,.,.]| <= T^2 e^{m T}/2 (m the largest node)."""
+        """sup_{T >= Ta} |h_n(T)| (or |h_n'|) for an over-damped mode.
+
+        The smaller of two rigorous bounds: the exponential (partial-fraction) form
+        h = sum_j w_j exp(r_j T), and the mean-value bounds |e[.,.]| <= T e^{m T},
+        |e[.,.,.]| <= T^2 e^{m T}/2 (m the largest node), which stay finite at resonance.
+        """
         p = self.params
         r1, r2 = mode.r1, mode.r2
+        k = 1 if deriv else 0
         if p.tau == 0:
-            m = r1
+            # g = e' + H e with e = e[r1, r2]: weights of exp(r1 T), exp(r2 T)
+            if r1 - r2 > 0:
+                w1, w2 = (r1 + p.H) / (r1 - r2), -(r2 + p.H) / (r1 - r2)
+                return abs(w1) * abs(r1) ** k * math.exp(r1 * Ta) + abs(w2) * abs(
+                    r2
+                ) ** k * math.exp(r2 * Ta)
             lam = self._lam[mode.index]
             if not deriv:
-                return _sup_tk_exp(0, m, Ta) * (1 + abs(r1)) + p.H * _sup_tk_exp(1, m, Ta) + 0 * lam
-            return lam * _sup_tk_exp(1, m, Ta) + p.H * (abs(r1) * _sup_tk_exp(1, m, Ta) + 1)
+                return _sup_tk_exp(0, r1, Ta) * (1 + abs(r1)) + p.H * _sup_tk_exp(1, r1, Ta)
+            return lam * _sup_tk_exp(1, r1, Ta) + p.H * (abs(r1) * _sup_tk_exp(1, r1, Ta) + 1)
         r = -1.0 / p.tau
-        mu = abs(r * r + p.H * r)
+        mu = r * r + p.H * r
+        amu = abs(mu)
         m3 = max(r, r1)
         if not deriv:
-            return mu * 0.5 * _sup_tk_exp(2, m3, Ta) + abs(r) * _sup_tk_exp(1, r1, Ta)
-        return mu * (
-            abs(r) * 0.5 * _sup_tk_exp(2, m3, Ta) + _sup_tk_exp(1, r1, Ta)
-        ) + abs(r) * (abs(r1) * _sup_tk_exp(1, r1, Ta) + _sup_tk_exp(0, r2, Ta))
+            mv = amu * 0.5 * _sup_tk_exp(2, m3, Ta) + abs(r) * _sup_tk_exp(1, r1, Ta)
+        else:
+            mv = amu * (abs(r) * 0.5 * _sup_tk_exp(2, m3, Ta) + _sup_tk_exp(1, r1, Ta)) + abs(r) * (
+                abs(r1) * _sup_tk_exp(1, r1, Ta) + _sup_tk_exp(0, r2, Ta)
+            )
+        gaps = (abs(r - r1), abs(r - r2), abs(r1 - r2))
+        if min(gaps) > 0:
+            w = (
+                -mu / ((r - r1) * (r - r2)),
+                -mu / ((r1 - r) * (r1 - r2)) - r / (r1 - r2),
+                -mu / ((r2 - r) * (r2 - r1)) + r / (r1 - r2),
+            )
+            pf = sum(abs(wj) * abs(rj) ** k * math.exp(rj * Ta) for wj, rj in zip(w, (r, r1, r2)))
+            return min(mv, pf)
+        return mv
 
     def lipschitz(self, Ta: float) -> float:
         """Bound on sup_{T >= Ta} |R_N'(T)| of the truncated series (rigorous, finite n_max)."""
         p = self.params
-        iu, a, b, w, c, sw = self._under_amplitudes()
-        H = p.H
-        damp = math.exp(-0.5 * H * Ta)
+        if self._lip_consts is None:
+            iu, a, b, w, c, sw = self._under_amplitudes()
+            H = p.H
+            amp = (
+                np.abs(b - 0.5 * H * a) + np.abs(a * w * w + 0.5 * H * b) * np.minimum(1.0 / w, sw)
+                if w.size
+                else np.zeros(0)
+            )
+            self._lip_consts = (0.5 + float(np.sum(np.abs(c * a))), float(np.sum(np.abs(c) * amp)))
+        A, B = self._lip_consts
+        damp = math.exp(-0.5 * p.H * Ta)
         fp = math.exp(-Ta / p.tau) / p.tau if p.tau > 0 else 0.0
-        amp = np.abs(b - 0.5 * H * a) + np.abs(a * w * w + 0.5 * H * b) * np.minimum(1.0 / w, sw) if w.size else 0.0
-        total = fp * (0.5 + float(np.sum(np.abs(c * a)))) + damp * float(np.sum(np.abs(c) * amp))
+        total = fp * A + damp * B
         for mode in self._over:
             total += abs(self._c[mode.index]) * self._over_sup(mode, Ta, deriv=True)
         return abs(p.F0) * total
