@@ -47,6 +47,5 @@ def test_bad_input_is_one_line_exit_2(argv, match, capsys):
 
 
 def test_unknown_protocol_exit_2(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["massspring", "--beta", "5", "--tau", "1", "--protocol", "quadratic"])
-    assert exc.value.code == 2
+    # argparse usage errors: main() returns argparse's status 2 (no SystemExit, no traceback)
+    assert main(["massspring", "--beta", "5", "--tau", "1", "--protocol", "quadratic"]) == 2
