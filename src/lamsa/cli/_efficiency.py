@@ -1,0 +1,138 @@
+"""``lamsa efficiency``: efficiency, T_jump and take-off velocity along tau; pessimal tau.
+
+Implements SI "Efficiency of jumping" and SI eq:pessimal through
+:mod:`lamsa.core.shell.efficiency` (adaptive tau refinement, pessimal minima located to a
+stated tolerance, the re-derived prediction).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from ._common import UserError, parse_axis, parse_modes, print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "efficiency",
+        help="efficiency, T_jump and take-off velocity along tau; pessimal release times",
+        description="Efficiency of jumping of the linear shell against the release time tau "
+        "(SI 'Efficiency of jumping'), refined adaptively, with the pessimal tau found "
+        "(local minima) and predicted (re-derived SI eq:pessimal).",
+    )
+    p.add_argument("--beta", required=True, help="elastogravity numbers, e.g. 1,10 or A:B:N[:log]")
+    p.add_argument("--damping", required=True, help="damping values H, e.g. 0.1,1,2,10")
+    p.add_argument("--tau", required=True, help="initial tau grid A:B:N[:log] or a list")
+    p.add_argument("--curvature-sign", type=int, default=-1, choices=(-1, 1),
+                   help="kappa0/|kappa0|: -1 (arch, default) or 1")
+    p.add_argument("--modes", default="converged", type=parse_modes,
+                   help="'converged' (default), 'paper' or an integer")
+    p.add_argument("--rtol", type=float, default=None, help="tolerance on R (converged modes)")
+    p.add_argument("--tau-rtol", type=float, default=1e-4,
+                   help="relative width to which discontinuities and minima are located")
+    p.add_argument("--max-evaluations", type=int, default=4000,
+                   help="budget of jump() calls per curve")
+    p.add_argument("--no-refine", action="store_true", help="evaluate the given grid only")
+    p.add_argument("--json", action="store_true", help="print a JSON list, one object per curve")
+    p.add_argument("-o", "--output", default=None, help="write an xarray Dataset (netCDF) here")
+    p.add_argument("--plot", default=None, help="write a PNG of the curves here")
+    p.set_defaults(func=run)
+
+
+def compute(args):
+    """Curves, found and predicted pessimal tau for parsed ``args``: a list of dicts."""
+    from lamsa.core.shell.efficiency import (
+        DEFAULT_TAU_RTOL,
+        efficiency_curve,
+        find_pessimal,
+        predicted_pessimal_taus,
+    )
+    from lamsa.core.shell.jump import DEFAULT_RTOL
+
+    betas = parse_axis("beta", args.beta, positive=True)
+    Hs = parse_axis("damping", args.damping)
+    taus = parse_axis("tau", args.tau)
+    if (Hs < 0).any():
+        raise UserError("--damping: values must be >= 0")
+    if (taus < 0).any():
+        raise UserError("--tau: values must be >= 0")
+    if args.tau_rtol is not None and not args.tau_rtol > 0:
+        raise UserError("--tau-rtol must be > 0")
+    rtol = DEFAULT_RTOL if args.rtol is None else args.rtol
+    out = []
+    for H in Hs:
+        for beta in betas:
+            kw = {}
+            if args.no_refine:
+                kw = {"efficiency_atol": float("inf"), "log_efficiency_tol": float("inf"),
+                      "t_jump_tol": float("inf")}
+            c = efficiency_curve(float(beta), float(H), taus, sign=args.curvature_sign,
+                                 modes=args.modes, rtol=rtol,
+                                 tau_rtol=args.tau_rtol or DEFAULT_TAU_RTOL,
+                                 max_evaluations=args.max_evaluations, **kw)
+            found = [m.tau for m in find_pessimal(c)]
+            jumped = c.tau[c.jumped]
+            predicted = []
+            if jumped.size and H < 2 * math.pi**2:
+                tmax = float(jumped.max())
+                nxt = c.tau[c.tau > tmax]
+                if nxt.size:
+                    tmax = float(nxt.min())
+                predicted = [t for t in predicted_pessimal_taus(float(beta), float(H), tmax,
+                                                                 sign=args.curvature_sign)
+                             if c.tau.min() <= t <= c.tau.max()]
+            if c.status != 0:
+                print(f"lamsa efficiency: warning: beta={beta:g} H={H:g}: {c.message}",
+                      file=sys.stderr)
+            out.append({"curve": c, "found": found, "predicted": predicted})
+    return betas, Hs, out
+
+
+def to_records(results) -> list[dict]:
+    recs = []
+    for r in results:
+        c = r["curve"]
+        recs.append({
+            "beta": c.beta,
+            "damping": c.H,
+            "tau": c.tau,
+            "efficiency_percent": c.efficiency_percent,
+            "t_jump": c.t_jump,
+            "pessimal_tau_found": r["found"],
+            "pessimal_tau_predicted": r["predicted"],
+        })
+    return recs
+
+
+def run(args) -> int:
+    betas, Hs, results = compute(args)
+    if args.output:
+        from lamsa.figures.efficiency import curves_to_dataset
+
+        curves_to_dataset([r["curve"] for r in results], betas, Hs,
+                          found=[r["found"] for r in results],
+                          predicted=[r["predicted"] for r in results]).to_netcdf(args.output)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from lamsa.plotting.efficiency import plot_efficiency_curves
+
+        fig, _ = plot_efficiency_curves([r["curve"] for r in results],
+                                        pessimal=[r["found"] for r in results])
+        fig.savefig(args.plot, dpi=150)
+    if args.json:
+        print_json(to_records(results))
+        return 0
+    for r in results:
+        c = r["curve"]
+        print(f"beta = {c.beta:g}, H = {c.H:g}: {c.tau.size} tau values "
+              f"({c.n_evaluations} solves), {len(c.discontinuities)} discontinuities")
+        print("  pessimal tau found:     " + ", ".join(f"{t:.6g}" for t in r["found"]))
+        print("  pessimal tau predicted: " + ", ".join(f"{t:.6g}" for t in r["predicted"]))
+        if not args.output and not args.plot:
+            print(f"  {'tau':>12s} {'efficiency[%]':>14s} {'T_jump':>10s} {'V':>10s}")
+            for t, e, tj, v in zip(c.tau, c.efficiency_percent, c.t_jump, c.takeoff_velocity):
+                print(f"  {t:12.6g} {e:14.6g} {tj:10.5g} {v:10.5g}")
+    return 0
