@@ -41,23 +41,21 @@ def paper_R_htau_lt_1(T, beta, tau, H, n_modes, sign=-1):
 
 @pytest.mark.parametrize("beta,tau,H", [(10, 0.01, 0.1), (1, 0.3, 2), (2, 0.05, 0.0), (0.5, 0.002, 5)])
 def test_eq_R_printed_branch_Htau_lt_1_is_the_regular_series(beta, tau, H):
-    """The printed H tau < 1 branch of eq:R equals our regular series at the same truncation,
-    up to the tail of sum c_n a_n that the printed closed-form y-term sums exactly."""
+    """The printed H tau < 1 branch of eq:R equals our regular series at the same truncation."""
     N = paper_mode_count(tau)
     p = ShellParameters(beta, tau, H)
     T = np.linspace(0, 2, 401)
     ours = ModalSeries(p, N).reaction_force(T)
     printed = paper_R_htau_lt_1(T, beta, tau, H, N)
-    big = ModalSeries(p, 400001)
-    tail = float(np.sum(big._c[big.n > N] * big._a[big.n > N]))
-    np.testing.assert_allclose(printed - ours, p.F0 * np.exp(-T / tau) * tail, atol=1e-12)
+    # the quasi-static part is summed over all modes in both (printed: closed-form y-term)
+    np.testing.assert_allclose(printed, ours, atol=1e-11)
 
 
 @pytest.mark.parametrize("beta,tau,H", [(10, 0.01, 0.1), (1, 0.3, 2), (2, 0.05, 0.0)])
 def test_eq_R_yterm_closed_form_equals_mode_sum(beta, tau, H):
     """sum_n c_n P_n (P_n = 1 - a_n) is the printed y-term 1/2 coshA cosA/(cosh^2 cos^2 + sinh^2 sin^2)."""
-    m = ModalSeries(ShellParameters(beta, tau, H), 400001)
-    Kp = 0.5 - float(np.sum(m._c * m._a))
+    m = ModalSeries(ShellParameters(beta, tau, H), 3)
+    Kp = m._Kc
     al = (1 - H * tau) ** 0.25 / (2 * math.sqrt(2 * tau))
     closed = 0.5 * math.cosh(al) * math.cos(al) / (
         math.cosh(al) ** 2 * math.cos(al) ** 2 + math.sinh(al) ** 2 * math.sin(al) ** 2
@@ -72,8 +70,8 @@ def test_eq_R_printed_branch_Htau_gt_1():
     H tau = 1 branch, is not the solution (documented in docs/model.md)."""
     beta, tau, H = 1.0, 0.5, 4.0
     p = ShellParameters(beta, tau, H)
-    m = ModalSeries(p, 200001)
-    Kp = 0.5 - float(np.sum(m._c * m._a))
+    m = ModalSeries(p, 3)
+    Kp = m._Kc
     al = (H * tau - 1) ** 0.25 / (2 * math.sqrt(tau))
     assert Kp == pytest.approx(0.25 * (1 / math.cosh(al) + 1 / math.cos(al)), rel=1e-10)
     T = np.linspace(0.05, 2, 200)

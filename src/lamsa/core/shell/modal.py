@@ -177,7 +177,10 @@ class ModalSeries:
     def __post_init__(self):
         self.n_max = check_int("modes", self.n_max, minimum=1)
         p = self.params
-        n = np.arange(1, self.n_max + 1, 2, dtype=float)  # odd modes only: sin(n pi/2) = +-1
+        # every over-damped mode (n^2 pi^2 <= H/2) is always included: its particular part is
+        # not separated from its homogeneous part (they diverge separately at resonance)
+        n_top = max(self.n_max, int(math.sqrt(0.5 * p.H) / math.pi) + 1)
+        n = np.arange(1, n_top + 1, 2, dtype=float)  # odd modes only: sin(n pi/2) = +-1
         self.n = n
         s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi/2)
         self._sin = s
@@ -203,6 +206,14 @@ class ModalSeries:
         # split the under-damped modes for speed
         self._iu = np.flatnonzero(under)
         self._lip_consts = None
+        # quasi-static (particular) part summed over ALL modes, as the paper's closed-form
+        # y-term does: S = f K_c + sum_{n <= N} c_n hom_n, V = F0 (f' W_c + sum w_n hom_n')
+        self._Kc, self._Wc = _quasi_static_sums(p, n[-1], self._c[under], self._a[under],
+                                                self._wV()[under])
+
+    def _wV(self):
+        """Weights of g_n' in V: 4 sin(n pi/2)/(n pi lambda_n)."""
+        return 4.0 * self._sin / (self.n * math.pi * self._lam)
 
     # ----------------------------------------------------------------- release
     def release(self, T):
@@ -226,7 +237,8 @@ class ModalSeries:
 
     # ------------------------------------------------------------- mode values
     def _h_under(self, T, deriv: bool = False):
-        """h_n(T) (or h_n') of the under-damped modes, array of shape T.shape + (modes,)."""
+        """Homogeneous part hom_n(T) = g_n - P_n f (or its derivative) of the under-damped
+        modes, array of shape T.shape + (modes,)."""
         p = self.params
         iu = self._iu
         a, b, w = self._a[iu], self._b[iu], self._w[iu]
@@ -235,11 +247,9 @@ class ModalSeries:
         wT = w * T
         cos = np.cos(wT)
         sinc = T * np.sinc(wT / math.pi)  # sin(w T)/w, -> T as w -> 0
-        f = self.release(T)
         if not deriv:
-            return damp * (a * cos + b * sinc) - a * f
-        fp = self.release_derivative(T)
-        return damp * ((b - 0.5 * p.H * a) * cos - (a * w * w + 0.5 * p.H * b) * sinc) - a * fp
+            return damp * (a * cos + b * sinc)
+        return damp * ((b - 0.5 * p.H * a) * cos - (a * w * w + 0.5 * p.H * b) * sinc)
 
     def _h_over(self, mode: _Overdamped, T, deriv: bool = False):
         """h_n(T) of one over-damped mode via divided differences (finite at resonance)."""
@@ -274,19 +284,23 @@ class ModalSeries:
 
     # ---------------------------------------------------------------- outputs
     def S(self, T):
-        """S(T) = sum_n c_n g_n(T) with R = 1/(2 beta) - F0 S (eq:R, regular form)."""
+        """S(T) = sum_n c_n g_n(T) with R = 1/(2 beta) - F0 S (eq:R, regular form).
+
+        The quasi-static part f(T) K_c is summed over all modes; only the oscillation
+        (homogeneous part) is truncated after mode n_max, as in the paper's eq:R.
+        """
         T = np.asarray(T, dtype=float)
-        base = 0.5 * self.release(T) if self.params.tau > 0 else np.zeros(T.shape)
+        base = self._Kc * self.release(T)
         return base + self._chunked(T, lambda t: self._weighted_sum(t, self._c))
 
     def S_derivative(self, T):
         """S'(T)."""
         T = np.asarray(T, dtype=float)
-        base = 0.5 * self.release_derivative(T)
+        base = self._Kc * self.release_derivative(T)
         return base + self._chunked(T, lambda t: self._weighted_sum(t, self._c, deriv=True))
 
     def reaction_force(self, T):
-        """End reaction R(T) = Z_XXX(0, T) (SI eq:R), truncated after mode n_max."""
+        """End reaction R(T) = Z_XXX(0, T) (SI eq:R), oscillation truncated after mode n_max."""
         return self.params.R_inf - self.params.F0 * self.S(T)
 
     def reaction_force_derivative(self, T):
@@ -296,9 +310,8 @@ class ModalSeries:
     def com_velocity(self, T):
         """V(T) = d/dT int_0^1 Z dX, vertical velocity of the centre of mass (SI "Efficiency")."""
         T = np.asarray(T, dtype=float)
-        w = 4.0 * self._sin / (self.n * math.pi * self._lam)
-        base = self.release_derivative(T) * float(np.sum(w)) if self.params.tau > 0 else 0.0
-        # g_n' = f' + h_n'; the f' part sums in closed form only to the truncation, keep it modal
+        w = self._wV()
+        base = self._Wc * self.release_derivative(T)
         return self.params.F0 * (base + self._chunked(T, lambda t: self._weighted_sum(t, w, True)))
 
     def com_height(self, T):
@@ -308,22 +321,20 @@ class ModalSeries:
         U_mean = -1.0 / (120 * p.beta) + 1.0 / (48 * p.beta) + p.sign / 6.0 - 0.5 * (
             1.0 / (24 * p.beta) + 0.5 * p.sign
         )
-        w = 4.0 * self._sin / (self.n * math.pi * self._lam)
-        f = self.release(T)
-        base = f * float(np.sum(w)) if p.tau > 0 else 0.0
+        w = self._wV()
+        base = self._Wc * self.release(T)
         return U_mean + p.F0 * (base + self._chunked(T, lambda t: self._weighted_sum(t, w)))
 
     def _modal_g(self, T, deriv=False):
+        """g_n(T) (or g_n') for the modes of the series: P_n f + hom_n, or f + h_n (over-damped)."""
         T = np.atleast_1d(np.asarray(T, dtype=float))
         G = np.zeros(T.shape + self.n.shape)
         f = self.release_derivative(T) if deriv else self.release(T)
-        if self.params.tau == 0 and not deriv:
-            f = np.zeros_like(T)
-        G += f[..., None]
-        if self._iu.size:
-            G[..., self._iu] += self._h_under(T, deriv)
+        iu = self._iu
+        if iu.size:
+            G[..., iu] = f[..., None] * (1.0 - self._a[iu]) + self._h_under(T, deriv)
         for mode in self._over:
-            G[..., mode.index] += self._h_over(mode, T, deriv)
+            G[..., mode.index] = f + self._h_over(mode, T, deriv)
         return G
 
     def shape(self, X, T):
@@ -460,7 +471,7 @@ class ModalSeries:
             raise ValueError("periodic split needs tau > 0 and no over-damped mode")
         a, b, w, c = self._a, self._b, self._w, self._c
         Om = (self.n * math.pi) ** 2
-        Kp = 0.5 - float(np.sum(c * a))
+        Kp = self._Kc
         d1 = float(np.sum(np.abs(c) * (np.abs(a) + np.abs(b) / w) * np.abs(w - Om)))
         d0 = float(np.sum(np.abs(c * b) * np.abs(1.0 / w - 1.0 / Om)))
         return Kp, d1, d0
@@ -479,6 +490,29 @@ class ModalSeries:
     def Q0_lipschitz(self) -> float:
         Om = (self.n * math.pi) ** 2
         return float(np.sum(np.abs(self._c) * (np.abs(self._a) * Om + np.abs(self._b))))
+
+
+def _quasi_static_sums(p: ShellParameters, n_last: float, c, a, wV) -> tuple[float, float]:
+    """K_c = 1/2 - sum_{all under-damped n} c_n a_n and W_c = 5/384 - sum w_n a_n.
+
+    1/2 = sum c_n and 5/384 = sum 4 sin(n pi/2)/(n pi)^5 exactly (Dirichlet beta(1), beta(5)).
+    The modes of the series are summed from the arrays, those beyond explicitly up to
+    max(4 N, 40001); the remainder is below |1 - H tau|/(2 pi^5 tau^2 M^4) (< 1e-13 here).
+    """
+    if p.tau == 0:
+        return 0.0, 0.0  # f = 0 for T >= 0
+    Kc = 0.5 - float(np.sum(c * a))
+    Wc = 5.0 / 384.0 - float(np.sum(wV * a))
+    M = int(max(4 * n_last, 40001))
+    first = int(n_last) + 2
+    if M >= first:
+        n = np.arange(first, M + 1, 2, dtype=float)
+        s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)
+        lam = (n * math.pi) ** 4
+        an = (1.0 - p.H * p.tau) / (1.0 - p.H * p.tau + lam * p.tau**2)
+        Kc -= float(np.sum(2.0 * s / (n * math.pi) * an))
+        Wc -= float(np.sum(4.0 * s / (n * math.pi * lam) * an))
+    return Kc, Wc
 
 
 def _chunk_eval(flat, func, shape, budget: int = 1 << 22):
