@@ -45,9 +45,10 @@ def main() -> None:
     print(f"{'case (beta, tau, H)':24s} {'converged':>10s} {'paper':>10s} {'brentq scan':>12s}"
           f" {'conv/paper':>10s} {'scan/conv':>10s}  T_jump conv / paper / scan")
     for beta, tau, H in CASES:
-        t_conv, r = best_of(lambda: jump(beta, tau, H))
-        t_pap, rp = best_of(lambda: jump(beta, tau, H, modes="paper"))
-        t_scan, ts = best_of(lambda: brentq_scan(beta, tau, H, r.n_modes), repeat=3)
+        args = (beta, tau, H)
+        t_conv, r = best_of(lambda a=args: jump(*a))
+        t_pap, rp = best_of(lambda a=args: jump(*a, modes="paper"))
+        t_scan, ts = best_of(lambda a=args, n=r.n_modes: brentq_scan(*a, n), repeat=3)
         print(f"{str((beta, tau, H)):24s} {t_conv:10.4f} {t_pap:10.4f} {t_scan:12.4f}"
               f" {t_conv / t_pap:10.2f} {t_scan / t_conv:10.2f}  {r.t_jump:.9g} / {rp.t_jump:.9g} / {ts:.9g}")
 
