@@ -1,0 +1,62 @@
+"""Tests of ``lamsa efficiency`` and the efficiency figures of ``lamsa reproduce``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from lamsa.cli import main
+
+KEYS = {"beta", "damping", "tau", "efficiency_percent", "t_jump", "pessimal_tau_found",
+        "pessimal_tau_predicted"}
+
+
+def test_json_contract(capsys):
+    rc = main(["efficiency", "--beta", "10", "--damping", "0.1", "--tau", "0.35:0.45:3", "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert isinstance(out, list) and len(out) == 1
+    rec = out[0]
+    assert set(rec) == KEYS
+    assert rec["beta"] == 10 and rec["damping"] == 0.1
+    assert len(rec["tau"]) == len(rec["efficiency_percent"]) == len(rec["t_jump"])
+    assert rec["tau"] == sorted(rec["tau"])
+    # one pessimal dip (tau ~ 0.3997) lies in [0.35, 0.45]: found and predicted within 1e-3
+    # relative (the n = 1 prediction's measured accuracy at beta = 10, docs/efficiency.md)
+    assert len(rec["pessimal_tau_found"]) == 1 and len(rec["pessimal_tau_predicted"]) == 1
+    assert rec["pessimal_tau_predicted"][0] == pytest.approx(rec["pessimal_tau_found"][0],
+                                                             rel=1e-3)
+
+
+def test_netcdf_and_plot(tmp_path, capsys):
+    xr = pytest.importorskip("xarray")
+    nc, png = tmp_path / "e.nc", tmp_path / "e.png"
+    rc = main(["efficiency", "--beta", "1,10", "--damping", "0.1", "--tau", "0.1:0.3:3",
+               "--no-refine", "-o", str(nc), "--plot", str(png)])
+    assert rc == 0 and png.stat().st_size > 0
+    ds = xr.open_dataset(nc)
+    assert ds["efficiency_percent"].dims == ("damping", "beta", "tau")
+    for v in ("efficiency_percent", "t_jump", "takeoff_velocity"):
+        assert v in ds
+    assert ds.sizes["tau"] == 3 and bool(ds["evaluated"].all())
+    ds.close()
+
+
+@pytest.mark.parametrize("argv", [
+    ["--beta", "-1", "--damping", "0.1", "--tau", "0.1,0.2"],
+    ["--beta", "1", "--damping", "-0.1", "--tau", "0.1,0.2"],
+    ["--beta", "1", "--damping", "0.1", "--tau", "0.2:0.1:3"],
+    ["--beta", "1", "--damping", "0.1", "--tau", "0.1,0.2", "--tau-rtol", "0"],
+])
+def test_user_errors_exit_2(argv, capsys):
+    assert main(["efficiency", *argv]) == 2
+    err = capsys.readouterr().err
+    assert "error" in err and "Traceback" not in err
+
+
+def test_reproduce_writes_both_figures(tmp_path, capsys):
+    rc = main(["reproduce", "--quick", "-o", str(tmp_path), "--only", "fig4_efficiency,si_pessimal"])
+    assert rc == 0
+    for name in ("fig4_efficiency.png", "si_pessimal.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
