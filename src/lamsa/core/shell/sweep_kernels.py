@@ -1,0 +1,509 @@
+"""Compiled kernels of the column solver: certified first passage of S below many thresholds.
+
+Beyond the paper (which scans every (beta, tau, H) point with Chebfun, SI "Phase
+diagram").  The modal sums of SI eq:R give R(T) = 1/(2 beta) - F0(beta) S(T; tau, H)
+with S independent of beta (see :mod:`lamsa.core.shell.modal`).  For a fixed
+(tau, H) the lift-off of *every* beta is a first passage of one function,
+
+    Y(T) = sigma S(T) <= lambda_beta,   sigma = -sign(F0),  lambda = -1/(2 beta |F0|),
+
+so one march along T serves a whole column of beta.  With the under-damped modes
+written as z_n(T) = exp((-H/2 + i omega_n) T),
+
+    S(T)  = K' f(T) + Re sum_n A_n z_n(T),      A_n = c_n (a_n - i b_n/omega_n),
+    S'(T) = -K' f(T)/tau + Re sum_n A_n (-H/2 + i omega_n) z_n(T),
+    K'    = 1/2 - sum_n c_n a_n,  f(T) = exp(-T/tau),
+
+and the march advances the state z by dyadic steps h_max 2^-j whose factors
+rho_j,n = exp((-H/2 + i omega_n) h_max 2^-j) are tabulated once per column: an
+evaluation costs one complex multiply-add per mode and no trigonometric call.
+
+Certificate (as :func:`lamsa.core.liftoff.first_zero`, shifted by the rigorous
+truncation bound eps of |S - S_N|): an interval [a, a + w] is cleared for the
+strictest pending threshold lambda* when
+
+    (Y(a) + Y(a + w) - L(a) w)/2 - eps > lambda*,   L(a) >= sup_{T >= a} |S_N'|,
+
+which clears it for every pending beta (their thresholds are lower); a crossing is
+proven where Y + eps <= lambda.  A bracket [a, b] (a cleared, crossing proven at b)
+is bisected on the dyadic grid until b - a <= t_tol; the first root of the full
+series lies in (a, b].  An interval that can neither be cleared nor shown to
+cross at the finest allowed width is a near-graze: the beta is flagged uncertain
+(the caller re-solves it with :func:`lamsa.core.shell.jump.jump`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import check_nonnegative, check_positive, check_sign
+from .jump import DEFAULT_RTOL, _sup_t_exp, jump, resolve_modes
+from .modal import ModalSeries, ShellParameters, _tail_sum, modes_for_tolerance
+
+__all__ = ["march", "step_tables", "evaluate", "solve_column", "column_modes", "ColumnResult"]
+
+#: number of tabulated step levels below h_max (ratio 2^(1/LEVEL_SPLIT) between levels)
+LEVEL_SPLIT = 2
+N_LEVELS = 48 * LEVEL_SPLIT
+
+ST_PENDING = 0
+ST_ROOT = 1
+ST_UNCERTAIN = 2
+
+
+def step_tables(w, H, tau, h_max):
+    """Tables rho[j, n] = exp((-H/2 + i w_n) h_j) and r[j] = exp(-h_j/tau), h_j = h_max 2^-j."""
+    hj = h_max * 2.0 ** (-np.arange(N_LEVELS, dtype=float) / LEVEL_SPLIT)
+    s = -0.5 * H + 1j * np.asarray(w, dtype=float)
+    rho = np.exp(hj[:, None] * s[None, :])
+    r = np.exp(-hj / tau) if tau > 0 else np.zeros_like(hj)
+    return hj, np.ascontiguousarray(rho), r
+
+
+@njit(cache=True, nogil=True)
+def _advance(z, rho_j, zt, A, D):
+    """zt = z * rho_j; returns (Re sum A zt, Re sum D zt)."""
+    y = 0.0
+    yp = 0.0
+    for n in range(z.shape[0]):
+        v = z[n] * rho_j[n]
+        zt[n] = v
+        y += A[n].real * v.real - A[n].imag * v.imag
+        yp += D[n].real * v.real - D[n].imag * v.imag
+    return y, yp
+
+
+@njit(cache=True)
+def evaluate(z, A, D):
+    """(Re sum A z, Re sum D z) at the current state (no advance)."""
+    y = 0.0
+    yp = 0.0
+    for n in range(z.shape[0]):
+        v = z[n]
+        y += A[n].real * v.real - A[n].imag * v.imag
+        yp += D[n].real * v.real - D[n].imag * v.imag
+    return y, yp
+
+
+@njit(cache=True)
+def _velocity_at(z, E, s, delta, fval, tau, Wv):
+    """V/F0 at t + delta from the state z at t (third-order Taylor of exp(s delta); the
+    weights E_n ~ n^-5 make the error negligible for the tiny delta used)."""
+    acc = 0.0
+    for n in range(E.shape[0]):
+        x = s[n] * delta
+        e = 1.0 + x * (1.0 + x * (0.5 + x / 6.0))
+        v = z[n] * e
+        acc += E[n].real * v.real - E[n].imag * v.imag
+    fp = -fval * math.exp(-delta / tau) / tau if tau > 0 else 0.0
+    return fp * Wv + acc
+
+
+@njit(cache=True)
+def _level_at_most(hj, w):
+    """Index of the largest tabulated step <= w (the smallest step if none)."""
+    n = hj.shape[0]
+    if w >= hj[0]:
+        return 0
+    # hj is decreasing geometrically: direct index then fix up
+    k = int(math.log(hj[0] / w) / math.log(hj[0] / hj[1]))
+    k = min(max(k, 0), n - 1)
+    while k < n - 1 and hj[k] > w:
+        k += 1
+    while k > 0 and hj[k - 1] <= w:
+        k -= 1
+    return k
+
+
+@njit(cache=True)
+def _level_at_least(hj, w):
+    """Index of the smallest tabulated step >= w (0 if w > hj[0])."""
+    k = _level_at_most(hj, w)
+    if hj[k] < w and k > 0:
+        k -= 1
+    return k
+
+
+@njit(cache=True, nogil=True)
+def march(
+    t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, L1, L2, H, eps, Wv,
+    lam, j, t_end, t_rtol,
+    status, t_root, t_err, vel, minloc, minsamp,
+    loc_min,
+):
+    """Certified first passage of Y = sigma S below the sorted thresholds ``lam``.
+
+    Resumable: starts at time ``t`` with release value ``f`` and modal state ``z``
+    (overwritten), pending thresholds lam[j:] (descending), and stops at ``t_end``
+    or when every threshold is resolved.  Fills, per threshold: ``status`` (1 root,
+    2 near-graze, uncertain), ``t_root`` and its certified bracket width ``t_err``,
+    ``vel`` (V/F0 at the root), ``minloc`` (smallest sampled local minimum of Y
+    before the root, +inf if none) and ``minsamp`` (smallest sample so far).
+    ``loc_min`` (1-element array) carries the running smallest local minimum.
+
+    Returns (t, f, j, n_evals).
+    """
+    nm = z.shape[0]
+    zt = np.empty(nm, dtype=np.complex128)
+    nl = hj.shape[0]
+    y0, yp0 = evaluate(z, A, D)
+    inv_tau = 1.0 / tau if tau > 0 else 0.0
+    ya = sigma * (Kp * f + y0)
+    ypa = sigma * (-Kp * f * inv_tau + yp0)
+    n_evals = 1
+    J = lam.shape[0]
+    prev_dir = 0.0
+    smin = ya
+    while j < J and t == 0.0 and ya + eps <= lam[j]:  # R0 <= 0: lift-off at once
+        status[j] = ST_ROOT
+        t_root[j] = 0.0
+        t_err[j] = 0.0
+        vel[j] = _velocity_at(z, E, s, 0.0, f, tau, Wv)
+        minloc[j] = math.inf
+        minsamp[j] = ya
+        j += 1
+    while j < J and t < t_end:
+        lamj = lam[j]
+        b = math.inf
+        yb = 0.0
+        t_tol = t_rtol * max(t, 1e-3)
+        graze = False
+        mode = 0  # 0: clearing step, 1: crossing probe
+        while True:
+            if b < math.inf and b - t <= t_tol:
+                break
+            L = L1 * math.exp(-t * inv_tau) + L2 * math.exp(-0.5 * H * t)
+            gap = ya - eps - lamj
+            lev_c = _level_at_most(hj, 1.9 * gap / (L + abs(ypa) + 1e-300))
+            if b < math.inf:
+                while lev_c < nl - 1 and hj[lev_c] >= b - t:
+                    lev_c += 1
+            lev = lev_c
+            if mode == 1:
+                # probe for a proven crossing just past the predicted root
+                if b < math.inf:
+                    slope = (ya - yb) / (b - t)
+                else:
+                    slope = -ypa
+                mode = 0
+                if slope > 0:
+                    dx = 1.05 * (ya + eps - lamj) / slope
+                    lx = _level_at_least(hj, dx)
+                    if hj[lx] > 2.0 * hj[lev_c] and (b == math.inf or hj[lx] < 0.7 * (b - t)):
+                        lev = lx
+            else:
+                mode = 1
+            w = hj[lev]
+            y1, yp1 = _advance(z, rho[lev], zt, A, D)
+            n_evals += 1
+            fb = f * rfac[lev]
+            yw = sigma * (Kp * fb + y1)
+            ypw = sigma * (-Kp * fb * inv_tau + yp1)
+            if yw + eps <= lamj:
+                if t + w < b:
+                    b = t + w
+                    yb = yw
+                continue
+            if 0.5 * (ya + yw - L * w) - eps > lamj:
+                for n in range(nm):
+                    z[n] = zt[n]
+                t = t + w
+                f = fb
+                if prev_dir < 0.0 and ypw >= 0.0:
+                    m = min(ya, yw)  # the minimum lies in this step
+                    if m < loc_min[0]:
+                        loc_min[0] = m
+                if ypw != 0.0:
+                    prev_dir = ypw
+                if yw < smin:
+                    smin = yw
+                ya = yw
+                ypa = ypw
+                if b == math.inf:
+                    t_tol = t_rtol * max(t, 1e-3)
+                    if t >= t_end:
+                        break
+                continue
+            if lev != lev_c:
+                continue  # a failed probe: fall back to the clearing step
+            # neither cleared nor crossed at the clearing step: halve until hopeless
+            ok = False
+            for lh in range(lev_c + 1, nl):
+                if hj[lh] < 0.25 * t_tol:
+                    break
+                y1, yp1 = _advance(z, rho[lh], zt, A, D)
+                n_evals += 1
+                fb = f * rfac[lh]
+                yw = sigma * (Kp * fb + y1)
+                ypw = sigma * (-Kp * fb * inv_tau + yp1)
+                if yw + eps <= lamj:
+                    b = min(b, t + hj[lh])
+                    yb = yw
+                    ok = True
+                    break
+                if 0.5 * (ya + yw - L * hj[lh]) - eps > lamj:
+                    for n in range(nm):
+                        z[n] = zt[n]
+                    t = t + hj[lh]
+                    f = fb
+                    if yw < smin:
+                        smin = yw
+                    ya = yw
+                    ypa = ypw
+                    ok = True
+                    break
+            if ok:
+                continue
+            if b < math.inf:
+                break  # root in (t, b]: the bracket cannot shrink further
+            # Y within the truncation bound of lambda: probe ahead for a proven crossing
+            t_cap = 1e-4 * max(t, 1e-3)
+            lp = _level_at_most(hj, 0.25 * t_tol)
+            while lp > 0 and hj[lp] < t_cap:
+                lp -= 1
+                y1, yp1 = _advance(z, rho[lp], zt, A, D)
+                n_evals += 1
+                yw = sigma * (Kp * f * rfac[lp] + y1)
+                if yw + eps <= lamj:
+                    b = t + hj[lp]
+                    yb = yw
+                    break
+            if b < math.inf:
+                break
+            graze = True
+            break
+        if graze:
+            status[j] = ST_UNCERTAIN
+            t_root[j] = t
+            t_err[j] = math.inf
+            minloc[j] = loc_min[0]
+            minsamp[j] = smin
+            j += 1
+            continue
+        if b < math.inf:
+            frac = (ya - lamj) / (ya - yb) if ya != yb else 0.0
+            frac = min(max(frac, 0.0), 1.0)
+            tr = t + frac * (b - t)
+            status[j] = ST_ROOT
+            t_root[j] = tr
+            t_err[j] = b - t
+            vel[j] = _velocity_at(z, E, s, tr - t, f, tau, Wv)
+            minloc[j] = loc_min[0]
+            minsamp[j] = smin
+            j += 1
+    for k in range(j, J):
+        minsamp[k] = smin
+        minloc[k] = loc_min[0]
+    return t, f, j, n_evals
+
+
+# ----------------------------------------------------------------------------- driver
+def _family_arrays(series, sigma):
+    """Complex coefficients of Y = sigma S (A, D), of V/F0 (E, Wv) and the K' term."""
+    iu = series._iu
+    a, b, w, c = series._a[iu], series._b[iu], series._w[iu], series._c[iu]
+    H, tau = series.params.H, series.params.tau
+    s = -0.5 * H + 1j * w
+    A = c * (a - 1j * b / w)
+    D = A * s
+    Kp = 0.5 - float(np.sum(c * a))
+    # V/F0 = f' (sum w_n - sum w_n a_n) + Re sum E_n z_n (modal.com_velocity); the
+    # weights w_n = 4 sin(n pi/2)/(n pi lambda_n) fall like n^-5: 101 odd modes suffice
+    nv = min(iu.size, 101)
+    wn = (4.0 * series._sin / (series.n * math.pi * series._lam))[iu][:nv]
+    E = wn * ((b[:nv] - 0.5 * H * a[:nv]) + 1j * (a[:nv] * w[:nv] ** 2 + 0.5 * H * b[:nv]) / w[:nv])
+    Wv = float(np.sum(wn) - np.sum(wn * a[:nv])) if tau > 0 else 0.0
+    return (np.ascontiguousarray(A), np.ascontiguousarray(D), np.ascontiguousarray(E),
+            np.ascontiguousarray(s), Kp, Wv)
+
+
+def _lipschitz_constants(series):
+    """(L1, L2) with sup_{T >= t} |S_N'| <= L1 exp(-t/tau) + L2 exp(-H t/2) (modal.lipschitz / |F0|)."""
+    iu, a, b, w, c, sw = series._under_amplitudes()
+    H, tau = series.params.H, series.params.tau
+    amp = np.abs(b - 0.5 * H * a) + np.abs(a * w * w + 0.5 * H * b) * np.minimum(1.0 / w, sw)
+    L1 = (0.5 + float(np.sum(np.abs(c * a)))) / tau if tau > 0 else 0.0
+    L2 = float(np.sum(np.abs(c) * amp))
+    return L1, L2
+
+
+def _q0_bounds(series, n_samples: int):
+    """Proven (min Q0, min -Q0) over one period 2/pi (as jump._q0_lower_bound, per |F0|)."""
+    P = 2.0 / math.pi
+    LQ = series.Q0_lipschitz()
+    T = np.linspace(0.0, P, n_samples + 1)
+    q = series.Q0(T)
+    slack = 0.5 * LQ * (P / n_samples)
+    return float(q.min()) - slack, float((-q).min()) - slack
+
+
+@dataclass(frozen=True)
+class ColumnResult:
+    """Solutions for one (tau, H) and many beta (arrays in the order of ``beta``).
+
+    ``fallback`` marks the points re-solved one by one with :func:`jump.jump`
+    (tau = 0, over-damped modes, near-grazing or undetermined points).
+    """
+
+    beta: np.ndarray
+    tau: float
+    H: float
+    jumped: np.ndarray
+    t_jump: np.ndarray
+    t_jump_error: np.ndarray
+    efficiency_percent: np.ndarray
+    margin: np.ndarray
+    certified: np.ndarray
+    fallback: np.ndarray
+    n_modes: int
+    truncation_bound: float
+    n_evaluations: int
+
+
+def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float) -> tuple[int, str]:
+    """One mode count for the whole column: the largest that any beta of it needs."""
+    beta = np.asarray(beta, dtype=float)
+    if isinstance(modes, str) and modes == "converged":
+        F0 = 6.0 * sign + 5.0 / (8.0 * beta)
+        R0 = 0.5 / beta - 0.5 * F0
+        with np.errstate(divide="ignore"):
+            tol_S = rtol * np.maximum(np.abs(R0), 0.5 / beta) / np.abs(F0)
+        k = int(np.argmin(tol_S))
+        if not np.isfinite(tol_S[k]):
+            return 1, "converged"
+        p = ShellParameters(float(beta[k]), tau, H, sign)
+        return modes_for_tolerance(p, tol_S[k] * abs(p.F0)), "converged"
+    return resolve_modes(ShellParameters(float(beta.flat[0]), tau, H, sign), modes, rtol)
+
+
+def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
+                 t_rtol: float = 1e-6) -> ColumnResult:
+    """Jump or not, T_jump, efficiency and margin for every beta at one (tau, H).
+
+    Beyond the paper.  Implements the criterion of SI eq:R (first zero of R) for all
+    beta at once by the certified first passage of S (module docstring), with the
+    no-jump certificates of :mod:`lamsa.core.shell.jump` (transient bound for H > 0,
+    quasi-periodic bound for small H), which scale with |F0| and so are thresholds
+    on q = 1/(2 beta |F0|).  Points it cannot settle are re-solved by ``jump``.
+
+    Parameters
+    ----------
+    tau, H : float
+        Release time >= 0 and damping >= 0 [-] (SI eq:groups).
+    beta : array_like
+        Elastogravity numbers > 0 [-].
+    modes : 'converged' | 'paper' | int
+        As in :func:`jump.jump`; 'converged' takes the largest count any beta needs.
+    t_rtol : float
+        Target relative width of the certified bracket of T_jump.
+    """
+    beta = np.atleast_1d(np.asarray(beta, dtype=float))
+    for b_ in beta:
+        check_positive("beta", b_)
+    tau = check_nonnegative("tau", tau)
+    H = check_nonnegative("damping H", H)
+    sign = check_sign("curvature_sign", sign)
+    nb = beta.size
+    jumped = np.zeros(nb, bool)
+    t_jump = np.full(nb, np.nan)
+    t_err = np.full(nb, np.nan)
+    eff = np.zeros(nb)
+    margin = np.full(nb, np.nan)
+    certified = np.zeros(nb, bool)
+    fallback = np.zeros(nb, bool)
+    over = H * H / 4.0 >= math.pi**4
+    n_evals = 0
+    if tau == 0 or over:
+        fallback[:] = True
+        n_modes, trunc = 0, math.inf
+    else:
+        n_modes, policy = column_modes(tau, H, beta, sign, modes, rtol)
+        p1 = ShellParameters(1.0, tau, H, sign)
+        series = ModalSeries(p1, n_modes)
+        eps = _tail_sum(p1, n_modes) if policy == "converged" else 0.0
+        trunc = _tail_sum(p1, n_modes)
+        F0 = 6.0 * sign + 5.0 / (8.0 * beta)
+        E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
+        zero = F0 == 0
+        margin[zero] = 0.5 / beta[zero]
+        certified[zero] = True
+        L1, L2 = _lipschitz_constants(series)
+        h_max = min(1.0 / math.pi**2, tau) / 4.0
+        hj, rho, rfac = step_tables(series._w[series._iu], H, tau, h_max)
+        Kp_qp, d1, d0 = series.periodic_split()
+        m0 = _q0_bounds(series, int(min(max(2000, 40 * series.Q0_lipschitz()), 400_000)))
+        P = 2.0 / math.pi
+        for sigma, sel in ((1.0, F0 < 0), (-1.0, F0 > 0)):
+            idx = np.flatnonzero(sel)
+            if idx.size == 0:
+                continue
+            q = 0.5 / (beta[idx] * np.abs(F0[idx]))
+            order = np.argsort(q, kind="stable")  # ascending q = descending lambda
+            idx, q = idx[order], q[order]
+            lam = np.ascontiguousarray(-q)
+            A, D, E, s, Kp, Wv = _family_arrays(series, sigma)
+            m0s = m0[0] if sigma > 0 else m0[1]
+            J = lam.size
+            st = np.zeros(J, np.int64)
+            tr = np.full(J, np.nan)
+            te = np.full(J, np.nan)
+            vel = np.zeros(J)
+            mloc = np.full(J, np.inf)
+            msmp = np.full(J, np.inf)
+            locmin = np.array([np.inf])
+            z = np.ones(s.size, np.complex128)
+            t, f, j = 0.0, 1.0, 0
+            Jeff = J
+            no_jump = np.zeros(J, bool)
+            t1 = tau * max(0.0, math.log(100.0 / q[0])) + 2 * P
+            while True:
+                t, f, j, ne = march(t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, L1, L2,
+                                    H, eps, Wv, lam[:Jeff], j, t1, t_rtol, st, tr, te, vel,
+                                    mloc, msmp, locmin)
+                n_evals += ne
+                if j >= Jeff:
+                    break
+                # certificates for the pending thresholds j..Jeff-1 on [t, inf)
+                level = series.transient_bound(t) / abs(p1.F0) if (H > 0) else math.inf
+                fr = math.exp(-t / tau)
+                if H > 0:
+                    drift = d1 * _sup_t_exp(-0.5 * H, t) + d0 * math.exp(-0.5 * H * t)
+                    osc = min(0.0, m0s * math.exp(-0.5 * H * t))
+                else:
+                    drift, osc = 0.0, min(0.0, m0s)
+                level = min(level, abs(Kp_qp) * fr - osc + drift + eps)
+                k0 = j + int(np.searchsorted(q[j:Jeff], level, side="right"))
+                no_jump[k0:Jeff] = True
+                Jeff = k0
+                if j >= Jeff:
+                    break
+                t1 = 2 * t1 + P
+                if t1 > 2000.0 / max(H, 1e-3) or t1 > 5e4:
+                    break
+            for k in range(J):
+                i = idx[k]
+                if st[k] == ST_ROOT:
+                    jumped[i] = True
+                    t_jump[i] = tr[k]
+                    t_err[i] = te[k]
+                    V = F0[i] * vel[k]
+                    eff[i] = 100.0 * 0.5 * V * V / E0[i]
+                    margin[i] = abs(F0[i]) * (q[k] + mloc[k]) if np.isfinite(mloc[k]) else np.nan
+                    certified[i] = te[k] <= 1e-4 * max(tr[k], 1e-3)
+                elif no_jump[k]:
+                    margin[i] = abs(F0[i]) * (q[k] + msmp[k])
+                    certified[i] = True
+                else:
+                    fallback[i] = True
+            fallback[idx[(st == ST_ROOT) & ~certified[idx]]] = True
+    for i in np.flatnonzero(fallback):
+        r = jump(float(beta[i]), tau, H, sign, modes, rtol=rtol)
+        jumped[i], t_jump[i], t_err[i] = r.jumped, r.t_jump, r.t_jump_error
+        eff[i], margin[i], certified[i] = r.efficiency_percent, r.margin, r.certified
+        n_evals += r.n_evaluations
+    return ColumnResult(beta, tau, H, jumped, t_jump, t_err, eff, margin, certified, fallback,
+                        n_modes, trunc, n_evals)
