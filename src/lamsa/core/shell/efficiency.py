@@ -51,6 +51,10 @@ __all__ = [
 #: Jumping elastic hoops, Yang et al. 2012 as quoted in the main text ("around 57%", tau ~ 0)
 HOOPS_EFFICIENCY_PERCENT = 57.0
 
+#: T_jump may change by this fraction between the last two taus of a settled tau -> 0 limit
+#: (the staircase steps of a clean limit are <~ 5 %, a move to an earlier dip is ~ 25-50 %)
+_SETTLED_RTOL = 0.1
+
 #: default relative width (in tau) to which discontinuities and pessimal minima are located
 DEFAULT_TAU_RTOL = 1e-4
 
@@ -603,15 +607,15 @@ def efficiency_limit_tau0(beta: float, H: float, *, sign: int = -1, method: str 
     -------
     'sequence' (default)
         Converged, certified jump() at the decreasing release times ``taus``; the value is
-        the last one, the error the spread of the last three values about it.  ``settled`` is False (and
-        the error inf) if T_jump jumps between the last two taus by more than 1/8 of the
-        fundamental period: the first lift-off moved to an earlier dip of R and the limit
-        is not reached yet (docs/efficiency.md: the limit is *not* smooth).
+        the last one, the error the spread of the last three values about it.
+        ``settled`` is False (and the error inf) if T_jump changes between the last two
+        taus by more than 10 %: the first lift-off moved to an earlier dip of R and the
+        limit is not reached yet (docs/efficiency.md: the limit is *not* smooth).
     'mol'
         The independent method-of-lines solver :func:`lamsa.core.shell.numerical.liftoff_mol`
         with tau = 0 exactly at the basis degrees ``n_grids``; value = the finest, error
-        = the spread.  The step response holds every frequency the basis carries, so
-        this converges only where the lift-off is a clean crossing.
+        = the spread (settled if the T_jump agree to 10 %).  The step response holds
+        every frequency the basis carries, so this converges only where the lift-off is a clean crossing.
 
     Returns
     -------
@@ -628,7 +632,7 @@ def efficiency_limit_tau0(beta: float, H: float, *, sign: int = -1, method: str 
         E = tuple(p.efficiency_percent for p in pts)
         Tj = tuple(p.t_jump for p in pts)
         settled = bool(pts[-1].jumped == pts[-2].jumped and (
-            not pts[-1].jumped or abs(Tj[-1] - Tj[-2]) <= _period(H) / 8))
+            not pts[-1].jumped or abs(Tj[-1] - Tj[-2]) <= _SETTLED_RTOL * Tj[-1]))
         # the approach is a staircase, not monotone: the error is the spread of the last
         # three values about the last one (a decade of tau with the default taus)
         err = max(abs(e - E[-1]) for e in E[-3:]) if settled else math.inf
@@ -643,7 +647,8 @@ def efficiency_limit_tau0(beta: float, H: float, *, sign: int = -1, method: str 
         E = tuple(r.efficiency_percent if r.jumped else 0.0 for r in res)
         Tj = tuple(r.t_jump for r in res)
         spread = max(E) - min(E)
-        settled = bool(np.ptp(np.nan_to_num(Tj, nan=-1.0)) <= _period(H) / 8)
+        Tn = np.nan_to_num(np.array(Tj, float), nan=-1.0)
+        settled = bool(np.ptp(Tn) <= _SETTLED_RTOL * abs(Tn[-1]))
         return Tau0Limit(E[-1], spread if settled else math.inf, "mol", (0.0,) * len(res), E, Tj,
                          settled, f"method of lines, tau = 0, n_grid = {tuple(n_grids)}")
     raise ValueError(f"method must be 'sequence' or 'mol', got {method!r}")
