@@ -31,6 +31,8 @@ __all__ = ["JumpResult", "jump", "resolve_modes", "DEFAULT_RTOL"]
 DEFAULT_RTOL = 1e-6
 #: modes used for tau = 0, where the series of R converges only conditionally
 TAU0_MODES = (201, 401, 801)
+#: order p of the smooth filter exp(-(n/N)^p) applied to the tau = 0 series
+TAU0_FILTER = 8
 
 STATUS_OK = 0
 STATUS_UNCERTIFIED = 1
@@ -394,9 +396,10 @@ def _jump_tau0(params: ShellParameters, modes, policy: str, n_modes: int) -> Jum
         else:
             est = 0.0 if best.jumped == prev.jumped else math.inf
         msg = (
-            "tau = 0: the modal series of R converges only conditionally; T_jump converged "
-            f"empirically (change {est:.2e} from n = {prev.n_modes} to {best.n_modes} modes), "
-            "lift-off certified for the truncated series only"
+            "tau = 0: the modal series of R converges only conditionally; smoothly filtered "
+            f"series, T_jump changed by {est:.2e} from n = {prev.n_modes} to {best.n_modes} "
+            "modes (narrow early dips of R deepen as modes are added: not certified; "
+            "see docs/model.md section 6)"
         )
         from dataclasses import replace
 
@@ -409,7 +412,7 @@ def _jump_tau0(params: ShellParameters, modes, policy: str, n_modes: int) -> Jum
 
 
 def _jump_series_fixed(params: ShellParameters, n_modes: int) -> JumpResult:
-    series = ModalSeries(params, n_modes)
+    series = ModalSeries(params, n_modes, filter_order=TAU0_FILTER)
     from dataclasses import replace
 
     res = _jump_series_tau0(series)

@@ -171,6 +171,7 @@ class ModalSeries:
 
     params: ShellParameters
     n_max: int
+    filter_order: int | None = None
     n: np.ndarray = field(init=False, repr=False)
     _c: np.ndarray = field(init=False, repr=False)
 
@@ -185,7 +186,12 @@ class ModalSeries:
         s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi/2)
         self._sin = s
         self._lam = (n * math.pi) ** 4
-        self._c = 2.0 * s / (n * math.pi)
+        # optional smooth spectral filter exp(-(n/N)^p) (beyond the paper): used for tau = 0,
+        # where the sharply truncated, conditionally convergent series shows Gibbs-like overshoot
+        self._sigma = (
+            np.exp(-((n / self.n_max) ** self.filter_order)) if self.filter_order else np.ones_like(n)
+        )
+        self._c = 2.0 * s / (n * math.pi) * self._sigma
         w2 = self._lam - 0.25 * p.H**2
         under = w2 > 0
         self._under = under
@@ -213,7 +219,7 @@ class ModalSeries:
 
     def _wV(self):
         """Weights of g_n' in V: 4 sin(n pi/2)/(n pi lambda_n)."""
-        return 4.0 * self._sin / (self.n * math.pi * self._lam)
+        return 4.0 * self._sin / (self.n * math.pi * self._lam) * self._sigma
 
     # ----------------------------------------------------------------- release
     def release(self, T):
