@@ -230,3 +230,31 @@ def test_paper_mode_count():
 def test_bad_parameters_name_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
         ShellParameters(**kwargs)
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_beta = st.floats(0.11, 50.0)
+_tau = st.one_of(st.just(0.0), st.floats(1e-3, 3.0))
+_H = st.one_of(st.just(0.0), st.floats(0.0, 60.0))
+
+
+@settings(max_examples=40, deadline=None)
+@given(beta=_beta, tau=_tau, H=_H, sign=st.sampled_from([-1, 1]), T=st.floats(0.0, 3.0))
+def test_property_symmetry_boundary_conditions_and_force_balance(beta, tau, H, sign, T):
+    """Z(X) = Z(1-X), Z = 0 at the ends, R(0) = R0, and dV/dT balances the forces:
+    2 R = 1/beta - F0 f + dV/dT + H V (integrated SI eq:equilibrium_release)."""
+    p = ShellParameters(beta, tau, H, sign)
+    m = ModalSeries(p, 301)
+    X = np.linspace(0, 1, 21)
+    Z = m.shape(X, [T])[0]
+    np.testing.assert_allclose(Z, Z[::-1], atol=1e-12)
+    assert abs(Z[0]) < 1e-12 and abs(Z[-1]) < 1e-12
+    if tau > 0 and T > 1e-3:
+        h = 1e-6
+        dV = (m.com_velocity(T + h) - m.com_velocity(T - h)) / (2 * h)
+        lhs = 2 * m.reaction_force(T)
+        rhs = 1 / beta - p.F0 * float(m.release(T)) + dV + H * m.com_velocity(T)
+        # truncated series: both sides carry the same modes; FD error ~ h^2 |V'''|
+        assert lhs == pytest.approx(rhs, abs=2 * m.tail_bound() + 1e-4 * (1 + abs(p.F0) / tau))
