@@ -256,5 +256,6 @@ def test_property_symmetry_boundary_conditions_and_force_balance(beta, tau, H, s
         dV = (m.com_velocity(T + h) - m.com_velocity(T - h)) / (2 * h)
         lhs = 2 * m.reaction_force(T)
         rhs = 1 / beta - p.F0 * float(m.release(T)) + dV + H * m.com_velocity(T)
-        # truncated series: both sides carry the same modes; FD error ~ h^2 |V'''|
-        assert lhs == pytest.approx(rhs, abs=2 * m.tail_bound() + 1e-4 * (1 + abs(p.F0) / tau))
+        # an exact identity of the truncated series (the quasi-static sums K_c, W_c obey
+        # 1 - 2 K_c = W_c (1 - H tau)/tau^2); what is left is the FD error ~ h^2 |V'''|
+        assert lhs == pytest.approx(rhs, abs=1e-6 * (1 + abs(p.F0) / tau))
