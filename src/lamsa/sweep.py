@@ -27,7 +27,8 @@ import xarray as xr
 from lamsa.core.shell.jump import DEFAULT_RTOL
 from lamsa.core.shell.sweep_kernels import solve_column
 
-__all__ = ["sweep", "phase_diagram", "sweep_nonlinear", "solve_chunk", "open_sweep", "SweepError"]
+__all__ = ["sweep", "phase_diagram", "sweep_nonlinear", "solve_chunk", "open_sweep", "boundary",
+           "SweepError"]
 
 VARIABLES = ("jumped", "t_jump", "t_jump_over_T1", "efficiency_percent", "margin",
              "t_jump_error", "certified")
@@ -337,3 +338,74 @@ def sweep_nonlinear(K, tau, *, beta: float, H: float = 0.0, protocol: str = "exp
         attrs={"beta": beta, "damping": H, "protocol": protocol, "n_segments": n_segments,
                "lamsa_version": _version()},
     )
+
+
+def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = None,
+             n_scan: int = 120, tol: float = 1e-4, modes="converged", sign: int = -1,
+             rtol: float = DEFAULT_RTOL) -> dict:
+    """Largest jumping tau for each beta and every interval of jumping tau (beyond the paper).
+
+    Scans ``n_scan`` log-spaced tau in [tau_min, tau_max] (each scan point one column,
+    all beta at once), then bisects every change of ``jumped`` to relative width
+    ``tol``.  Intervals narrower than the scan spacing can be missed (the spacing is
+    reported).  Compare with SI eq:tauboundary, tau = 24 beta/pi^3.
+
+    Returns
+    -------
+    dict
+        ``beta``, ``tau_boundary`` (upper end of the highest jumping interval, NaN if
+        none), ``intervals`` (per beta a list of [tau_lo, tau_hi]; tau_lo = tau_min when
+        the shell jumps at tau_min), ``tau_asymptotic`` (24 beta/pi^3), ``tolerance``,
+        ``scan_ratio`` (ratio of successive scan points), ``damping``.
+    """
+    from lamsa.core.shell.asymptotics import tau_boundary as tau_asym
+
+    beta = np.atleast_1d(np.asarray(beta, dtype=float))
+    if tau_max is None:
+        tau_max = 3.0 * max(float(tau_asym(beta.max())), 0.3)
+
+    def jumped_at(tau, betas):
+        return solve_column(float(tau), float(H), betas, sign, modes, rtol=rtol).jumped
+
+    while True:
+        grid = np.geomspace(tau_min, tau_max, n_scan)
+        J = np.stack([jumped_at(t, beta) for t in grid], axis=1)  # (beta, tau)
+        if not J[:, -1].any() or tau_max > 1e4:
+            break
+        tau_max *= 4.0
+    intervals, top = [], []
+    for i, b in enumerate(beta):
+        row = J[i]
+        edges = []
+        for k in range(n_scan - 1):
+            if row[k] != row[k + 1]:
+                lo, hi = grid[k], grid[k + 1]
+                j_lo = row[k]
+                while hi - lo > tol * lo:
+                    mid = math.sqrt(lo * hi)
+                    if jumped_at(mid, np.array([b]))[0] == j_lo:
+                        lo = mid
+                    else:
+                        hi = mid
+                edges.append((lo, hi, bool(j_lo)))
+        ivs = []
+        start = float(grid[0]) if row[0] else None
+        for lo, hi, was_jumping in edges:
+            if was_jumping:
+                ivs.append([start, float(lo)])
+                start = None
+            else:
+                start = float(hi)
+        if start is not None:
+            ivs.append([start, float(grid[-1])])
+        intervals.append(ivs)
+        top.append(ivs[-1][1] if ivs else math.nan)
+    return {
+        "beta": beta.tolist(),
+        "tau_boundary": top,
+        "intervals": intervals,
+        "tau_asymptotic": np.atleast_1d(tau_asym(beta)).tolist(),
+        "tolerance": tol,
+        "scan_ratio": float(grid[1] / grid[0]),
+        "damping": float(H),
+    }

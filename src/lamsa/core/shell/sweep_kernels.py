@@ -331,14 +331,36 @@ def _lipschitz_constants(series):
     return L1, L2
 
 
+@njit(cache=True, nogil=True)
+def _q0_extremes(B, rot, n):
+    """(min, max) of Re sum B_m exp(i Om_m k dT) over k = 0..n by rotation (no trig calls)."""
+    z = B.copy()
+    lo = math.inf
+    hi = -math.inf
+    for _k in range(n + 1):
+        v = 0.0
+        for m in range(z.shape[0]):
+            v += z[m].real
+            z[m] = z[m] * rot[m]
+        lo = min(lo, v)
+        hi = max(hi, v)
+    return lo, hi
+
+
 def _q0_bounds(series, n_samples: int):
-    """Proven (min Q0, min -Q0) over one period 2/pi (as jump._q0_lower_bound, per |F0|)."""
+    """Proven (min Q0, min -Q0) over one period 2/pi (as jump._q0_lower_bound, per |F0|).
+
+    Q0(T) = sum c_n (a_n cos Om_n T + b_n sin(Om_n T)/Om_n), Om_n = (n pi)^2 (modal.Q0).
+    """
     P = 2.0 / math.pi
     LQ = series.Q0_lipschitz()
-    T = np.linspace(0.0, P, n_samples + 1)
-    q = series.Q0(T)
-    slack = 0.5 * LQ * (P / n_samples)
-    return float(q.min()) - slack, float((-q).min()) - slack
+    Om = (series.n * math.pi) ** 2
+    B = series._c * (series._a - 1j * series._b / Om)
+    dT = P / n_samples
+    rot = np.exp(1j * Om * dT)
+    lo, hi = _q0_extremes(np.ascontiguousarray(B), np.ascontiguousarray(rot), n_samples)
+    slack = 0.5 * LQ * dT
+    return lo - slack, -hi - slack
 
 
 @dataclass(frozen=True)
@@ -435,7 +457,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         h_max = min(1.0 / math.pi**2, tau) / 4.0
         hj, rho, rfac = step_tables(series._w[series._iu], H, tau, h_max)
         Kp_qp, d1, d0 = series.periodic_split()
-        m0 = _q0_bounds(series, int(min(max(2000, 40 * series.Q0_lipschitz()), 400_000)))
+        m0 = None  # computed when a no-jump certificate is first needed
         P = 2.0 / math.pi
         for sigma, sel in ((1.0, F0 < 0), (-1.0, F0 > 0)):
             idx = np.flatnonzero(sel)
@@ -446,7 +468,6 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             idx, q = idx[order], q[order]
             lam = np.ascontiguousarray(-q)
             A, D, E, s, Kp, Wv = _family_arrays(series, sigma)
-            m0s = m0[0] if sigma > 0 else m0[1]
             J = lam.size
             st = np.zeros(J, np.int64)
             tr = np.full(J, np.nan)
@@ -470,6 +491,10 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                 # certificates for the pending thresholds j..Jeff-1 on [t, inf)
                 level = series.transient_bound(t) / abs(p1.F0) if (H > 0) else math.inf
                 fr = math.exp(-t / tau)
+                if m0 is None:
+                    m0 = _q0_bounds(series, int(min(max(2000, 40 * series.Q0_lipschitz()),
+                                                    4_000_000)))
+                m0s = m0[0] if sigma > 0 else m0[1]
                 if H > 0:
                     drift = d1 * _sup_t_exp(-0.5 * H, t) + d0 * math.exp(-0.5 * H * t)
                     osc = min(0.0, m0s * math.exp(-0.5 * H * t))

@@ -1,0 +1,70 @@
+"""Phase-diagram figures: main-text Fig. 2A/2B and SI Fig. phase (H = 0 and H = 0.01)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import register
+
+FIG2_DAMPING = (0.0, 0.1, 0.5, 1.0)
+FIG2B_DAMPING = (0.0, 0.1, 1.0)
+
+
+def _save(fig, outdir: Path, name: str) -> Path:
+    import matplotlib.pyplot as plt
+
+    outdir.mkdir(parents=True, exist_ok=True)
+    path = outdir / f"{name}.png"
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+@register("fig2a_phase_regions", "main text Fig. 2A")
+def fig2a(outdir: Path, quick: bool) -> list[Path]:
+    """Jumping region in (beta, tau) for several H."""
+    from lamsa.plotting.phase import plot_jump_regions
+    from lamsa.sweep import sweep
+
+    n = (24, 24) if quick else (160, 160)
+    ds = sweep(np.linspace(0.1, 10, n[0]), np.linspace(0.02, 8, n[1]),
+               FIG2_DAMPING[:2] if quick else FIG2_DAMPING, progress=False)
+    fig, _ = plot_jump_regions(ds)
+    return [_save(fig, Path(outdir), "fig2a_phase_regions")]
+
+
+@register("fig2b_phase_boundaries", "main text Fig. 2B")
+def fig2b(outdir: Path, quick: bool) -> list[Path]:
+    """Phase boundaries at small (beta, tau) with 24 beta/pi^3 and beta_crit."""
+    from lamsa.plotting.phase import plot_boundaries
+    from lamsa.sweep import boundary
+
+    beta = np.linspace(0.15, 1.5, 8 if quick else 40)
+    res = {H: boundary(beta, H, n_scan=24 if quick else 80, tol=1e-3 if quick else 1e-4)
+           for H in (FIG2B_DAMPING[::2] if quick else FIG2B_DAMPING)}
+    fig, _ = plot_boundaries(res)
+    return [_save(fig, Path(outdir), "fig2b_phase_boundaries")]
+
+
+def _si(outdir: Path, quick: bool, H: float, name: str) -> list[Path]:
+    from lamsa.plotting.phase import plot_phase_slice
+    from lamsa.sweep import sweep
+
+    n = 16 if quick else 40
+    ds = sweep(np.linspace(0.1, 6, n), np.linspace(0.02, 4, n), [H], progress=False)
+    fig, _ = plot_phase_slice(ds, H, markers=True)
+    return [_save(fig, Path(outdir), name)]
+
+
+@register("si_phase_H0", "SI Fig. phase (A), H = 0")
+def si_phase_h0(outdir: Path, quick: bool) -> list[Path]:
+    """SI phase diagram at H = 0: jumps coloured by T_jump/T1, failures grey."""
+    return _si(outdir, quick, 0.0, "si_phase_H0")
+
+
+@register("si_phase_H001", "SI Fig. phase (B), H = 0.01")
+def si_phase_h001(outdir: Path, quick: bool) -> list[Path]:
+    """SI phase diagram at H = 0.01."""
+    return _si(outdir, quick, 0.01, "si_phase_H001")
