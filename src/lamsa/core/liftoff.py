@@ -38,7 +38,8 @@ class RootSearch:
     t_cleared : float
         Every t in [t0, t_cleared] is proven to have f(t) >= ``lower_bound`` > 0.
     lower_bound : float
-        Proven lower bound of f over the cleared region.
+        Proven lower bound of f over the cleared intervals proven above ``floor``
+        (intervals from ``t_low`` on are only proven positive).
     t_low : float
         First time whose interval could not be proven above ``floor`` (nan if none):
         f > floor is proven on [t0, t_low).
@@ -149,9 +150,12 @@ def first_zero(
                     continue
                 # L was evaluated at the block start <= a and is non-increasing in time
                 lb = 0.5 * (fa + fb_ - L * (b_ - a))
-                if lb > 0:
-                    lb_min = min(lb_min, lb)
-                    if lb <= floor and math.isnan(t_low):
+                # clear when f > floor is proven; an interval touching the floor (f(a) or
+                # f(b) <= floor, e.g. the final descent) is cleared with f > 0 proven only
+                if lb > floor or (lb > 0 and min(fa, fb_) <= floor):
+                    if lb > floor:
+                        lb_min = min(lb_min, lb)
+                    elif math.isnan(t_low):
                         t_low = a  # first interval not proven above the floor
                     stack.pop()
                     note_sample(b_, fb_)

@@ -123,10 +123,11 @@ def resolve_modes(params: ShellParameters, modes, rtol: float = DEFAULT_RTOL) ->
     return check_int("modes", modes, minimum=1), "fixed"
 
 
-def _sampling_step(series: ModalSeries) -> float:
+def _sampling_step(series: ModalSeries, t0: float = 0.0) -> float:
+    """Largest sampling step: resolves the release (tau) during it, the fundamental after."""
     p = series.params
     scales = [1.0 / math.pi**2]
-    if p.tau > 0:
+    if p.tau > 0 and t0 < 10 * p.tau:
         scales.append(p.tau)
     return min(scales) / 40.0
 
@@ -138,7 +139,9 @@ def _search(series: ModalSeries, t0, t1, floor, coarse=None):
     time with g = R_M - eps_M <= R_N, which is cheap, and evaluates the full series only
     where g fails to stay positive (near lift-off or a grazing dip).
     """
-    h = _sampling_step(series)
+    from dataclasses import replace
+
+    h = _sampling_step(series, t0)
     if coarse is None or coarse.n_max >= series.n_max:
         return first_zero(series.reaction_force, series.lipschitz, t0, t1, h0=h * 1e-3,
                           floor=floor, h_max=h)
@@ -151,6 +154,8 @@ def _search(series: ModalSeries, t0, t1, floor, coarse=None):
     pieces = []
     while True:
         s1 = first_zero(g, coarse.lipschitz, t, t1, h0=h * 1e-3, floor=floor, h_max=h)
+        # g = R_M - eps_M: report sampled values as values of R_M (within eps_M of R_N)
+        s1 = replace(s1, min_sample=s1.min_sample + eps_c, min_local=s1.min_local + eps_c)
         pieces.append(s1)
         if not s1.found:
             return _combine(pieces, s1)
@@ -218,22 +223,38 @@ def _velocity(series: ModalSeries, t: float) -> float:
     return float(series.com_velocity(np.array([t]))[0])
 
 
-def _q0_lower_bound(series: ModalSeries, floor_scale: float) -> float:
-    """Proven lower bound of -F0 Q0(T) over one period 2/pi."""
+def _q0_lower_bound(series: ModalSeries) -> float:
+    """Proven lower bound of -F0 Q0(T) over one period 2/pi (cached on the series).
+
+    Samples one period and subtracts the Lipschitz slack L h/2; the sampling is refined
+    until the slack is below a quarter of the gap between the sampled minimum and
+    -1/(2 beta) (the level that matters for lift-off), or 4e6 samples.
+    """
+    cached = getattr(series, "_q0_lb", None)
+    if cached is not None:
+        return cached
     F0 = series.params.F0
+    R_inf = series.params.R_inf
     P = 2.0 / math.pi
     LQ = abs(F0) * series.Q0_lipschitz()
-    n = int(min(max(2000, LQ * P / max(floor_scale, 1e-12) * 2), 4_000_000))
-    T = np.linspace(0.0, P, n + 1)
-    vals = -F0 * series.Q0(T)
-    return float(vals.min()) - 0.5 * LQ * (P / n)
+    n = 2000
+    while True:
+        T = np.linspace(0.0, P, n + 1)
+        vmin = float(np.min(-F0 * series.Q0(T)))
+        slack = 0.5 * LQ * (P / n)
+        gap = vmin + R_inf
+        if gap <= 0 or slack <= 0.25 * gap or n >= 4_000_000:
+            break
+        n = int(min(4_000_000, n * max(2.0, 1.5 * slack / (0.25 * gap))))
+    series._q0_lb = vmin - slack
+    return series._q0_lb
 
 
 def _certify_no_jump(series, eps, t_searched) -> tuple[bool, float]:
     """Quasi-periodic certificate that R > 0 for all T >= t_searched (see module docstring)."""
     p = series.params
     Kp, d1, d0 = series.periodic_split()
-    m0 = _q0_lower_bound(series, 0.05 * p.R_inf)
+    m0 = _q0_lower_bound(series)
     f1 = math.exp(-t_searched / p.tau)
     if p.H > 0:
         drift = d1 * _sup_t_exp(-0.5 * p.H, t_searched) + d0 * math.exp(-0.5 * p.H * t_searched)
@@ -315,6 +336,7 @@ def _jump_series(series: ModalSeries, eps: float, policy: str) -> JumpResult:
     search = _search(series, 0.0, t1, eps, coarse)
     n_evals += search.n_evals
     cert_msg = ""
+    t_cap = max(100.0, 50.0 * p.tau, min(2000.0, 20.0 / p.H) if p.H > 0 else 0.0)
     while not search.found:
         if t1 >= t_star:
             certified = math.isnan(search.t_low) and search.lower_bound > eps
@@ -323,10 +345,16 @@ def _jump_series(series: ModalSeries, eps: float, policy: str) -> JumpResult:
         if ok:
             certified = math.isnan(search.t_low) and search.lower_bound > eps
             break
+        Kp = series.periodic_split()[0]
+        transient_gone = abs(p.F0 * Kp) * math.exp(-t1 / p.tau) < 1e-3 * abs(bound)
         t_next = min(t_star, 2 * t1 + P)
-        if t_next > 2000.0 / max(p.H, 1e-3) or t_next > 5e4:
+        if (p.H == 0 and transient_gone) or t_next > t_cap:
+            # for H = 0 a longer window cannot help once the release transient has decayed
             certified = False
-            cert_msg = "could not prove that R stays positive after T = %.4g" % t1
+            cert_msg = (
+                "could not prove that R stays positive after T = %.4g (R comes within %.2g of 0)"
+                % (t1, max(-bound, 0.0))
+            )
             break
         more = _search(series, t1, t_next, eps, coarse)
         n_evals += more.n_evals
@@ -361,10 +389,21 @@ def _jump_series(series: ModalSeries, eps: float, policy: str) -> JumpResult:
 
 
 def _merge(first, second):
+    """Merge two consecutive (already combined) searches."""
     from dataclasses import replace
 
-    del replace
-    return _combine([first, second], second)
+    locs = [(p.min_local, p.t_min_local) for p in (first, second) if not math.isnan(p.min_local)]
+    best = min(locs) if locs else (math.nan, math.nan)
+    lows = [p.t_low for p in (first, second) if not math.isnan(p.t_low)]
+    return replace(
+        second,
+        lower_bound=min(first.lower_bound, second.lower_bound),
+        min_sample=min(first.min_sample, second.min_sample),
+        min_local=best[0],
+        t_min_local=best[1],
+        t_low=min(lows) if lows else math.nan,
+        n_evals=first.n_evals + second.n_evals,
+    )
 
 
 def _time_bound(series: ModalSeries) -> float:
