@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ._common import UserError, parse_axis, parse_modes, print_json
+from ._common import UserError, print_json
+from ._phase import _modes, axis
 
 
 def register(sub) -> None:
@@ -25,7 +26,7 @@ def register(sub) -> None:
 def run(args) -> int:
     from lamsa.sweep import boundary
 
-    beta = parse_axis("beta", args.beta, positive=True)
+    beta = axis("beta", args.beta, positive=True)
     if args.damping < 0:
         raise UserError("--damping must be >= 0")
     if args.tau_min <= 0 or (args.tau_max is not None and args.tau_max <= args.tau_min):
@@ -35,6 +36,7 @@ def run(args) -> int:
     if not 0 < args.tol < 0.1:
         raise UserError("--tol must be in (0, 0.1)")
     res = boundary(beta, args.damping, tau_min=args.tau_min, tau_max=args.tau_max,
-                   n_scan=args.n_scan, tol=args.tol, modes=parse_modes(args.modes))
+                   n_scan=args.n_scan, tol=args.tol, modes=_modes(args.modes))
     print_json(res)
     return 0
+

@@ -32,10 +32,32 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def axis(name: str, text: str, positive: bool = False) -> np.ndarray:
+    """:func:`parse_axis` with the range checks done first, so that their specific
+    message (inverted range, N < 1, log axis) is the one the user sees."""
+    parts = str(text).strip().split(":")
+    if len(parts) in (3, 4):
+        try:
+            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            a = b = n = None
+        if n is not None:
+            if n < 1:
+                raise UserError(f"--{name}: N must be an integer >= 1, got {n}")
+            if b < a or (b == a and n > 1):
+                raise UserError(f"--{name}: empty or inverted range {a} to {b}")
+            if len(parts) == 4 and (a <= 0 or b <= 0):
+                raise UserError(f"--{name}: a log axis needs values > 0, got {text!r}")
+    values = parse_axis(name, text, positive=positive)
+    if positive and np.any(values <= 0):
+        raise UserError(f"--{name}: values must be > 0, got {text!r}")
+    return values
+
+
 def parse_grid(args):
-    beta = parse_axis("beta", args.beta, positive=True)
-    tau = parse_axis("tau", args.tau)
-    damping = parse_axis("damping", args.damping)
+    beta = axis("beta", args.beta, positive=True)
+    tau = axis("tau", args.tau)
+    damping = axis("damping", args.damping)
     if np.any(tau < 0):
         raise UserError("--tau: values must be >= 0")
     if np.any(damping < 0):
@@ -49,7 +71,7 @@ def run(args) -> int:
     from lamsa.sweep import sweep
 
     beta, tau, damping = parse_grid(args)
-    modes = parse_modes(args.modes)
+    modes = _modes(args.modes)
     if args.overwrite and args.resume:
         raise UserError("--overwrite and --resume exclude each other")
     if args.plot is not None and not str(args.plot).endswith(".png"):
@@ -72,3 +94,13 @@ def run(args) -> int:
         fig.savefig(args.plot, dpi=150)
         print(f"figure: {args.plot}")
     return 0
+
+
+def _modes(text):
+    """parse_modes with any argparse-style error turned into a one-line UserError."""
+    import argparse
+
+    try:
+        return parse_modes(text)
+    except argparse.ArgumentTypeError as exc:
+        raise UserError(f"--modes: {exc}") from None

@@ -403,7 +403,7 @@ def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float) -> t
 
 
 def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
-                 t_rtol: float = 1e-6) -> ColumnResult:
+                 t_rtol: float = 1e-6, max_evals: int = 400_000) -> ColumnResult:
     """Jump or not, T_jump, efficiency and margin for every beta at one (tau, H).
 
     Beyond the paper.  Implements the criterion of SI eq:R (first zero of R) for all
@@ -422,6 +422,10 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         As in :func:`jump.jump`; 'converged' takes the largest count any beta needs.
     t_rtol : float
         Target relative width of the certified bracket of T_jump.
+    max_evals : int
+        Evaluation budget of the march per sign family; thresholds still pending
+        then are reported undetermined (jumped False, certified False), as ``jump``
+        reports points it cannot prove.
     """
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
     for b_ in beta:
@@ -480,12 +484,14 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             t, f, j = 0.0, 1.0, 0
             Jeff = J
             no_jump = np.zeros(J, bool)
+            fam_evals = 0
             t1 = tau * max(0.0, math.log(100.0 / q[0])) + 2 * P
             while True:
                 t, f, j, ne = march(t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, L1, L2,
                                     H, eps, Wv, lam[:Jeff], j, t1, t_rtol, st, tr, te, vel,
                                     mloc, msmp, locmin)
                 n_evals += ne
+                fam_evals += ne
                 if j >= Jeff:
                     break
                 # certificates for the pending thresholds j..Jeff-1 on [t, inf)
@@ -507,7 +513,11 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                 if j >= Jeff:
                     break
                 t1 = 2 * t1 + P
-                if t1 > 2000.0 / max(H, 1e-3) or t1 > 5e4:
+                if t1 > 2000.0 / max(H, 1e-3) or t1 > 5e4 or fam_evals > max_evals:
+                    break
+                if H == 0 and abs(Kp_qp) * math.exp(-t / tau) < 1e-15:
+                    # H = 0: S = K' f + Q0 is periodic once f has decayed, so marching
+                    # on cannot change the answer: the rest is undetermined
                     break
             for k in range(J):
                 i = idx[k]
@@ -522,8 +532,10 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                 elif no_jump[k]:
                     margin[i] = abs(F0[i]) * (q[k] + msmp[k])
                     certified[i] = True
-                else:
+                elif st[k] == ST_UNCERTAIN:
                     fallback[i] = True
+                else:  # undetermined: no lift-off found, none excluded (as jump() reports)
+                    margin[i] = abs(F0[i]) * (q[k] + msmp[k])
             fallback[idx[(st == ST_ROOT) & ~certified[idx]]] = True
     for i in np.flatnonzero(fallback):
         r = jump(float(beta[i]), tau, H, sign, modes, rtol=rtol)

@@ -1,0 +1,202 @@
+"""Column solver and sweeps: S independent of beta, agreement with jump(), dask, resume."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from lamsa.core.shell.jump import jump
+from lamsa.core.shell.modal import ModalSeries, ShellParameters
+from lamsa.core.shell.sweep_kernels import solve_column
+from lamsa.sweep import SweepError, open_sweep, sweep, sweep_nonlinear
+
+RNG_SEED = 20261213
+
+
+def test_eq_R_S_does_not_depend_on_beta():
+    # SI eq:R in the regular form: R = 1/(2 beta) - F0(beta) S(T; tau, H)
+    T = np.linspace(0.0, 3.0, 301)
+    s1 = ModalSeries(ShellParameters(0.3, 0.2, 0.05), 101)
+    s2 = ModalSeries(ShellParameters(7.0, 0.2, 0.05), 101)
+    assert np.array_equal(s1.S(T), s2.S(T))  # the modal coefficients never see beta
+    for s in (s1, s2):
+        p = s.params
+        # same floating-point expression up to rounding of 1/(2 beta) - F0 S
+        assert np.allclose(s.reaction_force(T), 0.5 / p.beta - p.F0 * s.S(T), rtol=0, atol=1e-13)
+    # and V = F0 x (a beta-independent sum)
+    assert np.allclose(s1.com_velocity(T) / s1.params.F0, s2.com_velocity(T) / s2.params.F0,
+                       rtol=1e-13, atol=1e-15)
+
+
+def _velocity_slope(beta, tau, H, t):
+    """|dV/dT| / |V| at t (central difference of the modal V), for the efficiency tolerance."""
+    s = ModalSeries(ShellParameters(beta, tau, H), 201)
+    d = 1e-6 * max(t, 1e-3)
+    v = s.com_velocity(np.array([t - d, t, t + d]))
+    return abs(v[2] - v[0]) / (2 * d) / max(abs(v[1]), 1e-300)
+
+
+def _compare(c, i, r):
+    """Assert the column result i agrees with the per-point reference r."""
+    if not (c.certified[i] and r.certified):
+        return False
+    assert c.jumped[i] == r.jumped, (c.beta[i], c.tau, c.H)
+    if r.jumped:
+        # both T_jump carry certified error bounds: they must overlap
+        dt = abs(c.t_jump[i] - r.t_jump)
+        assert dt <= c.t_jump_error[i] + r.t_jump_error + 1e-13, (c.beta[i], c.tau, c.H, dt)
+        # efficiency 100 V^2/(2 E0): relative change 2 |V'/V| dt, plus rounding
+        slope = _velocity_slope(c.beta[i], c.tau, c.H, r.t_jump)
+        tol = 2 * slope * (c.t_jump_error[i] + r.t_jump_error) * r.efficiency_percent
+        assert abs(c.efficiency_percent[i] - r.efficiency_percent) <= tol + 1e-9 * (
+            r.efficiency_percent + 1e-12)
+    return True
+
+
+@pytest.mark.parametrize("tau,H", [(0.1, 0.01), (0.05, 0.0), (1.0, 0.1), (0.5, 0.0)])
+def test_column_matches_jump_fixed_points(tau, H):
+    betas = np.array([0.15, 0.2, 0.3, 0.5, 1.0, 2.0, 5.0, 10.0])
+    c = solve_column(tau, H, betas)
+    n = sum(_compare(c, i, jump(b, tau, H)) for i, b in enumerate(betas))
+    assert n == betas.size  # every point certified by both
+
+
+def _random_points(n_tau, n_beta, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n_tau):
+        tau = float(np.exp(rng.uniform(np.log(0.03), np.log(3.0))))
+        H = float(rng.choice([0.0, 0.01, 0.3]))
+        betas = np.exp(rng.uniform(np.log(0.12), np.log(10.0), n_beta))
+        # and two points at the phase boundary of this column, where it is hardest
+        ref = solve_column(tau, H, np.geomspace(0.12, 10, 64))
+        k = np.flatnonzero(np.diff(ref.jumped.astype(int)) != 0)
+        if k.size:
+            b0, b1 = ref.beta[k[0]], ref.beta[k[0] + 1]
+            betas = np.append(betas, [b0 + 0.01 * (b1 - b0), b1 - 0.01 * (b1 - b0)])
+        out.append((tau, H, np.sort(betas)))
+    return out
+
+
+def test_column_matches_jump_random():
+    checked = 0
+    for tau, H, betas in _random_points(4, 5, RNG_SEED):
+        c = solve_column(tau, H, betas)
+        checked += sum(_compare(c, i, jump(float(b), tau, H)) for i, b in enumerate(betas))
+    assert checked >= 20  # (almost) all of the 20-28 points are certified by both
+
+
+@pytest.mark.slow
+def test_column_matches_jump_random_many():
+    checked = 0
+    for tau, H, betas in _random_points(30, 8, RNG_SEED + 1):
+        c = solve_column(tau, H, betas)
+        checked += sum(_compare(c, i, jump(float(b), tau, H)) for i, b in enumerate(betas))
+    assert checked >= 250
+
+
+def test_column_root_is_bracketed_and_no_earlier_dip_is_negative():
+    tau, H = 0.2, 0.01
+    betas = np.geomspace(0.3, 10, 40)
+    c = solve_column(tau, H, betas)
+    s = ModalSeries(ShellParameters(1.0, tau, H), c.n_modes)
+    eps = c.truncation_bound
+    for i in np.flatnonzero(c.jumped):
+        p = ShellParameters(c.beta[i], tau, H)
+
+        def R(T, p=p):
+            return 0.5 / p.beta - p.F0 * s.S(np.atleast_1d(T))
+
+        lo, hi = c.t_jump[i] - c.t_jump_error[i], c.t_jump[i] + c.t_jump_error[i]
+        # the truncated R differs from the full one by at most |F0| eps
+        assert R(hi)[0] <= abs(p.F0) * eps
+        T = np.linspace(0, lo, 4000)
+        assert R(T).min() > -abs(p.F0) * eps  # no earlier crossing on a fine grid
+
+
+def test_column_sign_plus_and_tau0_delegation():
+    betas = np.array([0.05, 0.5, 3.0])
+    c = solve_column(0.3, 0.1, betas, sign=1)
+    for i, b in enumerate(betas):
+        r = jump(b, 0.3, 0.1, sign=1)
+        assert c.jumped[i] == r.jumped
+        if r.jumped:
+            assert abs(c.t_jump[i] - r.t_jump) <= c.t_jump_error[i] + r.t_jump_error + 1e-13
+    c0 = solve_column(0.0, 0.1, [2.0])
+    assert c0.fallback.all()
+    assert c0.t_jump[0] == jump(2.0, 0.0, 0.1).t_jump
+
+
+GRID = dict(beta=np.geomspace(0.15, 8, 5), tau=np.linspace(0.05, 2.0, 6), damping=[0.0, 0.1])
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return sweep(**GRID, tau_block=2, progress=False)
+
+
+def test_sweep_dataset_layout(reference):
+    ds = reference
+    assert ds["jumped"].dims == ("damping", "beta", "tau")
+    assert ds["jumped"].dtype == bool
+    for v in ("t_jump", "t_jump_over_T1", "efficiency_percent", "margin"):
+        assert v in ds
+    assert np.all(np.isnan(ds["t_jump"].values[~ds["jumped"].values]))
+    assert ds.attrs["mode_policy"] == "converged" and "lamsa_version" in ds.attrs
+    w1 = math.sqrt(math.pi**4 - 0.25 * 0.1**2)
+    sl = ds.sel(damping=0.1)
+    assert np.allclose(sl["t_jump_over_T1"], sl["t_jump"] * w1 / (2 * math.pi), equal_nan=True)
+
+
+def test_sweep_on_local_cluster_equals_in_process(reference):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            ds = sweep(**GRID, tau_block=2, client=client, progress=False)
+    xr.testing.assert_identical(ds, reference)
+
+
+def test_zarr_interrupted_sweep_resumes_to_same_result(tmp_path, reference):
+    out = tmp_path / "phase.zarr"
+    part = sweep(**GRID, tau_block=2, output=out, max_chunks=3, progress=False)
+    assert 0 < part["chunk_done"].values.mean() < 1
+    stored = open_sweep(out)
+    done = stored["chunk_done"].values
+    assert done.sum() == part["chunk_done"].values.sum()
+    # the finished chunks are on disk, identical to the reference
+    np.testing.assert_array_equal(stored["t_jump"].values[0][:, done[0]],
+                                  reference["t_jump"].values[0][:, done[0]])
+    with pytest.raises(SweepError, match="exists"):
+        sweep(**GRID, tau_block=2, output=out, progress=False)
+    full = sweep(**GRID, tau_block=2, output=out, resume=True, progress=False)
+    for v in ("jumped", "t_jump", "efficiency_percent", "margin", "certified"):
+        np.testing.assert_array_equal(full[v].values, reference[v].values)
+        np.testing.assert_array_equal(open_sweep(out)[v].values, reference[v].values)
+
+
+def test_netcdf_round_trip_and_refusal(tmp_path, reference):
+    out = tmp_path / "phase.nc"
+    small = dict(beta=GRID["beta"][:2], tau=GRID["tau"][:2], damping=[0.1])
+    ds = sweep(**small, output=out, progress=False)
+    back = open_sweep(out)
+    np.testing.assert_array_equal(back["t_jump"].values, ds["t_jump"].values)
+    with pytest.raises(SweepError, match="exists"):
+        sweep(**small, output=out, progress=False)
+    with pytest.raises(SweepError, match="zarr"):
+        sweep(**small, output=out, resume=True, progress=False)
+    with pytest.raises(SweepError, match=".nc or .zarr"):
+        sweep(**small, output=tmp_path / "x.txt", progress=False)
+
+
+def test_sweep_nonlinear_runs_on_the_dask_path():
+    distributed = pytest.importorskip("distributed")
+    kw = dict(beta=5.0, H=0.1, n_segments=16, flight=False)
+    local = sweep_nonlinear([0.1, 0.3], [0.3], **kw)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            dist = sweep_nonlinear([0.1, 0.3], [0.3], client=client, **kw)
+    xr.testing.assert_identical(local, dist)
+    assert local["jumped"].dims == ("K", "tau")
