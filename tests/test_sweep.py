@@ -115,6 +115,7 @@ def test_column_root_is_bracketed_and_no_earlier_dip_is_negative():
         assert R(T).min() > -abs(p.F0) * eps  # no earlier crossing on a fine grid
 
 
+@pytest.mark.slow  # ~6 s: jump() at tau = 0 runs three mode counts
 def test_column_sign_plus_and_tau0_delegation():
     betas = np.array([0.05, 0.5, 3.0])
     c = solve_column(0.3, 0.1, betas, sign=1)
