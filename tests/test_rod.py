@@ -148,11 +148,7 @@ def test_small_K_agrees_with_linear_model_damped():
         assert abs(got - want) / abs(want) < 1e-3, (key, got, want)
 
 
-@pytest.mark.slow
-@pytest.mark.timeout(300)
-@pytest.mark.skipif(importlib.util.find_spec("lamsa.core.shell.jump") is None,
-                    reason="linear jump model not merged yet")
-def test_small_K_agrees_with_project_linear_model(small_K_study):  # pragma: no cover
+def test_small_K_agrees_with_project_linear_model(small_K_study):
     # Against the project's linear model (lamsa.core.shell.jump), same 1e-3 tolerance.
     from lamsa.core.shell.jump import jump
 
