@@ -112,6 +112,10 @@ def first_zero(
     h_max = h_max if h_max is not None else (t1 - t0)
     h = h0
 
+    def outcome(found, root, cleared, graze):
+        return RootSearch(found, root, cleared, lb_min, t_low, _nan(min_local), min_sample,
+                          n_evals, graze, t_min_local)
+
     def note_sample(tv, val):
         nonlocal prev2, prev1, tprev1, min_local, min_sample, t_min_local
         if prev1 < prev2 and prev1 <= val and prev1 < min_local:
@@ -136,10 +140,7 @@ def first_zero(
                 if fb_ <= 0:
                     if b_ - a <= max(xtol, 4e-16 * abs(b_)) * 64:
                         root = _polish(f, a, b_, fa, fb_, xtol)
-                        return RootSearch(
-                            True, root, a, lb_min, t_low,
-                            _nan(min_local), min_sample, n_evals, False, t_min_local,
-                        )
+                        return outcome(True, root, a, False)
                     m = 0.5 * (a + b_)
                     fm = float(f(np.array([m]))[0])
                     n_evals += 1
@@ -164,24 +165,15 @@ def first_zero(
                 if b_ - a < t_graze * max(1.0, abs(a)):
                     if stack[0][1] <= 0:  # a negative value lies ahead: a is at the root
                         root = _polish(f, a, stack[0][0], fa, stack[0][1], xtol)
-                        return RootSearch(
-                            True, root, a, lb_min, t_low,
-                            _nan(min_local), min_sample, n_evals, False, t_min_local,
-                        )
+                        return outcome(True, root, a, False)
                     # cannot clear and no negative value: f ~ 0 here (grazing touch)
-                    return RootSearch(
-                        True, a, a, lb_min, t_low,
-                        _nan(min_local), min_sample, n_evals, True, t_min_local,
-                    )
+                    return outcome(True, a, a, True)
                 m = 0.5 * (a + b_)
                 fm = float(f(np.array([m]))[0])
                 n_evals += 1
                 stack.append((m, fm))
         t, ft = a, fa
-    return RootSearch(
-        False, math.nan, t, lb_min, t_low, _nan(min_local), min_sample, n_evals, False,
-        t_min_local,
-    )
+    return outcome(False, math.nan, t, False)
 
 
 def _nan(x: float) -> float:
