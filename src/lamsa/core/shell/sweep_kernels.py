@@ -18,18 +18,25 @@ and the march advances the state z by dyadic steps h_max 2^-j whose factors
 rho_j,n = exp((-H/2 + i omega_n) h_max 2^-j) are tabulated once per column: an
 evaluation costs one complex multiply-add per mode and no trigonometric call.
 
-Certificate (as :func:`lamsa.core.liftoff.first_zero`, shifted by the rigorous
-truncation bound eps of |S - S_N|): an interval [a, a + w] is cleared for the
-strictest pending threshold lambda* when
+Certificate (shifted by the rigorous truncation bound eps of |S - S_N|): every
+step is cleared *before* it is taken.  For splits k (low modes n < cut_k, cut =
+0, 1, 2, 4, ..., N; prefix sums recorded in the same pass as the full sum) and T = a + x,
 
-    (Y(a) + Y(a + w) - L(a) w)/2 - eps > lambda*,   L(a) >= sup_{T >= a} |S_N'|,
+    (i)  Y >= Y_lo(a) + Y_lo'(a) x - M2_lo x^2/2 - A_hi - eps,
+    (ii) Y >= Y(a) + (Y_lo'(a) - L_hi) x - M2_lo x^2/2 - eps,
 
-which clears it for every pending beta (their thresholds are lower); a crossing is
-proven where Y + eps <= lambda.  A bracket [a, b] (a cleared, crossing proven at b)
-is bisected on the dyadic grid until b - a <= t_tol; the first root of the full
-series lies in (a, b].  An interval that can neither be cleared nor shown to
-cross at the finest allowed width is a near-graze: the beta is flagged uncertain
-(the caller re-solves it with :func:`lamsa.core.shell.jump.jump`).
+with M2_lo = |K'| f(a)/tau^2 + e^{-Ha/2} sum_lo |A_n s_n^2|, A_hi = e^{-Ha/2}
+sum_hi |A_n| and L_hi = e^{-Ha/2} sum_hi |A_n s_n| (|z_n| = e^{-HT/2} decreases);
+the march steps by the largest tabulated step below the largest x for which some
+bound stays above the strictest pending threshold lambda*, which clears it for every
+pending beta.  Low modes have a small second-derivative bound, high modes a small
+amplitude sum, so near a root or a shallow dip the steps shrink much faster than
+with one global Lipschitz constant.  A crossing is proven where Y + eps <= lambda,
+by a probe just past the Newton prediction of the root; the bracket [a, b] (a
+cleared, crossing proven at b) shrinks until b - a <= t_tol, and the first root
+of the full series lies in (a, b].  A point that can neither be cleared nor shown
+to cross is a near-graze: the beta is flagged uncertain (the caller re-solves it
+with :func:`lamsa.core.shell.jump.jump`).
 """
 
 from __future__ import annotations
@@ -62,19 +69,6 @@ def step_tables(w, H, tau, h_max):
     rho = np.exp(hj[:, None] * s[None, :])
     r = np.exp(-hj / tau) if tau > 0 else np.zeros_like(hj)
     return hj, np.ascontiguousarray(rho), r
-
-
-@njit(cache=True, nogil=True)
-def _advance(z, rho_j, zt, A, D):
-    """zt = z * rho_j; returns (Re sum A zt, Re sum D zt)."""
-    y = 0.0
-    yp = 0.0
-    for n in range(z.shape[0]):
-        v = z[n] * rho_j[n]
-        zt[n] = v
-        y += A[n].real * v.real - A[n].imag * v.imag
-        yp += D[n].real * v.real - D[n].imag * v.imag
-    return y, yp
 
 
 @njit(cache=True)
@@ -128,9 +122,75 @@ def _level_at_least(hj, w):
     return k
 
 
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _advance_split(z, rho_j, zt, A, D, cut, ylo, yplo):
+    """zt = z * rho_j; returns (Re sum A zt, Re sum D zt) and the prefix sums over the
+    first cut[k] modes in ylo[k], yplo[k] (the 'low' parts of the split bounds)."""
+    y = 0.0
+    yp = 0.0
+    start = 0
+    for k in range(cut.shape[0]):
+        stop = cut[k]
+        sy = 0.0
+        syp = 0.0
+        for n in range(start, stop):
+            vr = z[n].real * rho_j[n].real - z[n].imag * rho_j[n].imag
+            vi = z[n].real * rho_j[n].imag + z[n].imag * rho_j[n].real
+            zt[n] = complex(vr, vi)
+            sy += A[n].real * vr - A[n].imag * vi
+            syp += D[n].real * vr - D[n].imag * vi
+        y += sy
+        yp += syp
+        ylo[k] = y
+        yplo[k] = yp
+        start = stop
+    return y, yp
+
+
+@njit(cache=True)
+def _quad_width(G, b1, M2):
+    """Largest w with G + b1 x - M2 x^2/2 > 0 on [0, w] (G > 0, M2 >= 0)."""
+    if M2 <= 0.0:
+        return math.inf if b1 >= 0.0 else G / (-b1)
+    disc = math.sqrt(b1 * b1 + 2.0 * M2 * G)
+    if b1 >= 0.0:
+        return (b1 + disc) / M2
+    return 2.0 * G / (disc - b1)
+
+
+@njit(cache=True)
+def _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lam, ylo, yplo,
+                 ahigh, lhigh, m2low):
+    """Certified clearing width from the current point (module docstring, split bounds).
+
+    For every split k (low modes n < cut[k], high modes bounded uniformly):
+    (i)  Y >= Y_lo(a) + Y_lo'(a) x - M2_lo x^2/2 - A_hi - eps,
+    (ii) Y >= Y(a) + (Y_lo'(a) - L_hi) x - M2_lo x^2/2 - eps,
+    with M2_lo = |K'| f/tau^2 + e^{-Ha/2} sum_lo |A_n s_n^2|, A_hi = e^{-Ha/2} sum_hi |A_n|,
+    L_hi = e^{-Ha/2} sum_hi |A_n s_n| (|z_n(T)| = e^{-HT/2} decreases); returns the
+    largest x for which some bound stays above lam (0 if none)."""
+    best = 0.0
+    fK = abs(Kp) * f
+    for k in range(ylo.shape[0]):
+        M2 = fK * inv_tau * inv_tau + ea * m2low[k]
+        yl = sigma * (Kp * f + ylo[k])
+        ypl = sigma * (-Kp * f * inv_tau + yplo[k])
+        G = yl - ea * ahigh[k] - eps - lam
+        if G > 0.0:
+            w = _quad_width(G, ypl, M2)
+            if w > best:
+                best = w
+        G = ya - eps - lam
+        if G > 0.0:
+            w = _quad_width(G, ypl - ea * lhigh[k], M2)
+            if w > best:
+                best = w
+    return best
+
+
 @njit(cache=True, nogil=True)
 def march(
-    t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, L1, L2, H, eps, Wv,
+    t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, cut, ahigh, lhigh, m2low, H, eps, Wv,
     lam, j, t_end, t_rtol,
     status, t_root, t_err, vel, minloc, minsamp,
     loc_min,
@@ -139,19 +199,27 @@ def march(
 
     Resumable: starts at time ``t`` with release value ``f`` and modal state ``z``
     (overwritten), pending thresholds lam[j:] (descending), and stops at ``t_end``
-    or when every threshold is resolved.  Fills, per threshold: ``status`` (1 root,
-    2 near-graze, uncertain), ``t_root`` and its certified bracket width ``t_err``,
-    ``vel`` (V/F0 at the root), ``minloc`` (smallest sampled local minimum of Y
-    before the root, +inf if none) and ``minsamp`` (smallest sample so far).
-    ``loc_min`` (1-element array) carries the running smallest local minimum.
+    or when every threshold is resolved.  Every step is cleared *before* it is taken
+    by the split second-order bounds of :func:`_clear_width` (no rejected steps);
+    a crossing is proven by a probe just past the Newton prediction of the root.
+    Fills, per threshold: ``status`` (1 root, 2 near-graze, uncertain), ``t_root``
+    and its certified bracket width ``t_err``, ``vel`` (V/F0 at the root),
+    ``minloc`` (smallest sampled local minimum of Y before the root, +inf if none)
+    and ``minsamp`` (smallest sample so far).  ``loc_min`` (1-element array) carries
+    the running smallest local minimum.
 
     Returns (t, f, j, n_evals).
     """
     nm = z.shape[0]
     zt = np.empty(nm, dtype=np.complex128)
-    nl = hj.shape[0]
-    y0, yp0 = evaluate(z, A, D)
+    nk = cut.shape[0]
+    ylo = np.empty(nk)
+    yplo = np.empty(nk)
+    ylo_t = np.empty(nk)
+    yplo_t = np.empty(nk)
     inv_tau = 1.0 / tau if tau > 0 else 0.0
+    one = np.ones(nm, dtype=np.complex128)
+    y0, yp0 = _advance_split(z, one, zt, A, D, cut, ylo, yplo)
     ya = sigma * (Kp * f + y0)
     ypa = sigma * (-Kp * f * inv_tau + yp0)
     n_evals = 1
@@ -170,112 +238,71 @@ def march(
         lamj = lam[j]
         b = math.inf
         yb = 0.0
-        t_tol = t_rtol * max(t, 1e-3)
         graze = False
-        mode = 0  # 0: clearing step, 1: crossing probe
         while True:
+            t_tol = t_rtol * max(t, 1e-3)
             if b < math.inf and b - t <= t_tol:
                 break
-            L = L1 * math.exp(-t * inv_tau) + L2 * math.exp(-0.5 * H * t)
-            gap = ya - eps - lamj
-            lev_c = _level_at_most(hj, 1.9 * gap / (L + abs(ypa) + 1e-300))
+            ea = math.exp(-0.5 * H * t)
+            wc = 0.999 * _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lamj,
+                                      ylo, yplo, ahigh, lhigh, m2low)
             if b < math.inf:
-                while lev_c < nl - 1 and hj[lev_c] >= b - t:
-                    lev_c += 1
-            lev = lev_c
-            if mode == 1:
-                # probe for a proven crossing just past the predicted root
+                wc = min(wc, b - t)
+            # probe for a proven crossing just past the Newton prediction of the root
+            if ypa < 0.0 and b - t > t_tol:
+                dx = (ya + eps - lamj) / (-ypa)
+                dx = max(dx, wc) + 0.3 * t_tol
+                lx = _level_at_least(hj, dx)
+                if hj[lx] >= dx and t + hj[lx] < b and hj[lx] < 4.0 * max(wc, t_tol):
+                    y1, yp1 = _advance_split(z, rho[lx], zt, A, D, cut, ylo_t, yplo_t)
+                    n_evals += 1
+                    yw = sigma * (Kp * f * rfac[lx] + y1)
+                    if yw + eps <= lamj:
+                        b = t + hj[lx]
+                        yb = yw
+                        continue
+            lev = _level_at_most(hj, wc)
+            if hj[lev] > wc or hj[lev] < 0.25 * t_tol:
+                # cannot clear a useful step: root bracketed, or a near-graze
                 if b < math.inf:
-                    slope = (ya - yb) / (b - t)
-                else:
-                    slope = -ypa
-                mode = 0
-                if slope > 0:
-                    dx = 1.05 * (ya + eps - lamj) / slope
-                    lx = _level_at_least(hj, dx)
-                    if hj[lx] > 2.0 * hj[lev_c] and (b == math.inf or hj[lx] < 0.7 * (b - t)):
-                        lev = lx
-            else:
-                mode = 1
+                    break
+                t_cap = 1e-4 * max(t, 1e-3)
+                lp = _level_at_most(hj, 0.25 * t_tol)
+                while lp > 0 and hj[lp] < t_cap:
+                    lp -= 1
+                    y1, yp1 = _advance_split(z, rho[lp], zt, A, D, cut, ylo_t, yplo_t)
+                    n_evals += 1
+                    yw = sigma * (Kp * f * rfac[lp] + y1)
+                    if yw + eps <= lamj:
+                        b = t + hj[lp]
+                        yb = yw
+                        break
+                if b < math.inf:
+                    break
+                graze = True
+                break
             w = hj[lev]
-            y1, yp1 = _advance(z, rho[lev], zt, A, D)
+            y1, yp1 = _advance_split(z, rho[lev], zt, A, D, cut, ylo, yplo)
             n_evals += 1
+            for n in range(nm):
+                z[n] = zt[n]
             fb = f * rfac[lev]
             yw = sigma * (Kp * fb + y1)
             ypw = sigma * (-Kp * fb * inv_tau + yp1)
-            if yw + eps <= lamj:
-                if t + w < b:
-                    b = t + w
-                    yb = yw
-                continue
-            if 0.5 * (ya + yw - L * w) - eps > lamj:
-                for n in range(nm):
-                    z[n] = zt[n]
-                t = t + w
-                f = fb
-                if prev_dir < 0.0 and ypw >= 0.0:
-                    m = min(ya, yw)  # the minimum lies in this step
-                    if m < loc_min[0]:
-                        loc_min[0] = m
-                if ypw != 0.0:
-                    prev_dir = ypw
-                if yw < smin:
-                    smin = yw
-                ya = yw
-                ypa = ypw
-                if b == math.inf:
-                    t_tol = t_rtol * max(t, 1e-3)
-                    if t >= t_end:
-                        break
-                continue
-            if lev != lev_c:
-                continue  # a failed probe: fall back to the clearing step
-            # neither cleared nor crossed at the clearing step: halve until hopeless
-            ok = False
-            for lh in range(lev_c + 1, nl):
-                if hj[lh] < 0.25 * t_tol:
-                    break
-                y1, yp1 = _advance(z, rho[lh], zt, A, D)
-                n_evals += 1
-                fb = f * rfac[lh]
-                yw = sigma * (Kp * fb + y1)
-                ypw = sigma * (-Kp * fb * inv_tau + yp1)
-                if yw + eps <= lamj:
-                    b = min(b, t + hj[lh])
-                    yb = yw
-                    ok = True
-                    break
-                if 0.5 * (ya + yw - L * hj[lh]) - eps > lamj:
-                    for n in range(nm):
-                        z[n] = zt[n]
-                    t = t + hj[lh]
-                    f = fb
-                    if yw < smin:
-                        smin = yw
-                    ya = yw
-                    ypa = ypw
-                    ok = True
-                    break
-            if ok:
-                continue
-            if b < math.inf:
-                break  # root in (t, b]: the bracket cannot shrink further
-            # Y within the truncation bound of lambda: probe ahead for a proven crossing
-            t_cap = 1e-4 * max(t, 1e-3)
-            lp = _level_at_most(hj, 0.25 * t_tol)
-            while lp > 0 and hj[lp] < t_cap:
-                lp -= 1
-                y1, yp1 = _advance(z, rho[lp], zt, A, D)
-                n_evals += 1
-                yw = sigma * (Kp * f * rfac[lp] + y1)
-                if yw + eps <= lamj:
-                    b = t + hj[lp]
-                    yb = yw
-                    break
-            if b < math.inf:
+            t = t + w
+            f = fb
+            if prev_dir < 0.0 and ypw >= 0.0:
+                m = min(ya, yw)  # the minimum lies in this step
+                if m < loc_min[0]:
+                    loc_min[0] = m
+            if ypw != 0.0:
+                prev_dir = ypw
+            if yw < smin:
+                smin = yw
+            ya = yw
+            ypa = ypw
+            if b == math.inf and t >= t_end:
                 break
-            graze = True
-            break
         if graze:
             status[j] = ST_UNCERTAIN
             t_root[j] = t
@@ -321,14 +348,24 @@ def _family_arrays(series, sigma):
             np.ascontiguousarray(s), Kp, Wv)
 
 
-def _lipschitz_constants(series):
-    """(L1, L2) with sup_{T >= t} |S_N'| <= L1 exp(-t/tau) + L2 exp(-H t/2) (modal.lipschitz / |F0|)."""
-    iu, a, b, w, c, sw = series._under_amplitudes()
-    H, tau = series.params.H, series.params.tau
-    amp = np.abs(b - 0.5 * H * a) + np.abs(a * w * w + 0.5 * H * b) * np.minimum(1.0 / w, sw)
-    L1 = (0.5 + float(np.sum(np.abs(c * a)))) / tau if tau > 0 else 0.0
-    L2 = float(np.sum(np.abs(c) * amp))
-    return L1, L2
+def _split_bounds(A, s):
+    """Split points cut_k = 0, 1, 2, 4, ..., N and per split the uniform bounds
+    (sum_hi |A_n|, sum_hi |A_n s_n|, sum_lo |A_n s_n^2|) used by :func:`_clear_width`."""
+    nm = A.size
+    cut = [0]
+    c = 1
+    while c < nm:
+        cut.append(c)
+        c *= 2
+    cut.append(nm)
+    cut = np.array(cut, dtype=np.int64)
+    a = np.abs(A)
+    a1 = a * np.abs(s)
+    a2 = a1 * np.abs(s)
+    ca = np.concatenate(([0.0], np.cumsum(a)))
+    c1 = np.concatenate(([0.0], np.cumsum(a1)))
+    c2 = np.concatenate(([0.0], np.cumsum(a2)))
+    return cut, ca[-1] - ca[cut], c1[-1] - c1[cut], c2[cut]
 
 
 @njit(cache=True, nogil=True)
@@ -348,18 +385,28 @@ def _q0_extremes(B, rot, n):
 
 
 def _q0_bounds(series, n_samples: int):
-    """Proven (min Q0, min -Q0) over one period 2/pi (as jump._q0_lower_bound, per |F0|).
+    """Proven (min Q0, min -Q0) over one period 2/pi (per |F0|), at least as sharp as a
+    Lipschitz-slack scan with ``n_samples`` samples (jump._q0_lower_bound).
 
-    Q0(T) = sum c_n (a_n cos Om_n T + b_n sin(Om_n T)/Om_n), Om_n = (n pi)^2 (modal.Q0).
+    Q0(T) = Re sum B_n exp(i Om_n T), B_n = c_n (a_n - i b_n/Om_n), Om_n = (n pi)^2
+    (modal.Q0).  Split bound: the modes with n beyond a split M are bounded by their
+    amplitude sum, the low part is sampled with step dT and bounded between samples by
+    sup|Q0_low''| dT^2/8; M and dT make both slacks half of the Lipschitz scan's.
     """
     P = 2.0 / math.pi
     LQ = series.Q0_lipschitz()
     Om = (series.n * math.pi) ** 2
     B = series._c * (series._a - 1j * series._b / Om)
-    dT = P / n_samples
-    rot = np.exp(1j * Om * dT)
-    lo, hi = _q0_extremes(np.ascontiguousarray(B), np.ascontiguousarray(rot), n_samples)
-    slack = 0.5 * LQ * dT
+    target = 0.25 * LQ * P / n_samples  # half the Lipschitz scan's slack 0.5 LQ P/n
+    absB = np.abs(B)
+    tail = np.concatenate((np.cumsum(absB[::-1])[::-1], [0.0]))  # tail[m] = sum_{k>=m}
+    M = int(np.argmax(tail <= 0.5 * target))
+    M2 = float(np.sum(absB[:M] * Om[:M] ** 2))
+    n = max(16, int(math.ceil(P / math.sqrt(4.0 * target / M2)))) if M2 > 0 else 16
+    dT = P / n
+    rot = np.exp(1j * Om[:M] * dT)
+    lo, hi = _q0_extremes(np.ascontiguousarray(B[:M]), np.ascontiguousarray(rot), n)
+    slack = M2 * dT * dT / 8.0 + tail[M]
     return lo - slack, -hi - slack
 
 
@@ -457,8 +504,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         zero = F0 == 0
         margin[zero] = 0.5 / beta[zero]
         certified[zero] = True
-        L1, L2 = _lipschitz_constants(series)
-        h_max = min(1.0 / math.pi**2, tau) / 4.0
+        h_max = 1.0 / math.pi**2 / 4.0  # the split bounds make the release term harmless
         hj, rho, rfac = step_tables(series._w[series._iu], H, tau, h_max)
         Kp_qp, d1, d0 = series.periodic_split()
         m0 = None  # computed when a no-jump certificate is first needed
@@ -472,6 +518,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             idx, q = idx[order], q[order]
             lam = np.ascontiguousarray(-q)
             A, D, E, s, Kp, Wv = _family_arrays(series, sigma)
+            cut, ahigh, lhigh, m2low = _split_bounds(A, s)
             J = lam.size
             st = np.zeros(J, np.int64)
             tr = np.full(J, np.nan)
@@ -487,8 +534,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             fam_evals = 0
             t1 = tau * max(0.0, math.log(100.0 / q[0])) + 2 * P
             while True:
-                t, f, j, ne = march(t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, L1, L2,
-                                    H, eps, Wv, lam[:Jeff], j, t1, t_rtol, st, tr, te, vel,
+                t, f, j, ne = march(t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, cut, ahigh,
+                                    lhigh, m2low, H, eps, Wv, lam[:Jeff], j, t1, t_rtol, st, tr, te, vel,
                                     mloc, msmp, locmin)
                 n_evals += ne
                 fam_evals += ne
