@@ -60,6 +60,9 @@ N_LEVELS = 48 * LEVEL_SPLIT
 ST_PENDING = 0
 ST_ROOT = 1
 ST_UNCERTAIN = 2
+#: evaluations the march may spend on one threshold (tiny steps past a shallow dip)
+#: before it hands the point to jump()
+GRAZE_EVALS = 20_000
 
 
 def step_tables(w, H, tau, h_max):
@@ -188,6 +191,21 @@ def _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lam, ylo, yplo,
     return best
 
 
+@njit(cache=True)
+def _two_point_clears(ya, yb, fa, fb, ea, sigma, Kp, inv_tau, eps, lam, ylo_a, ylo_b,
+                      ahigh, lhigh, m2low, w):
+    """True if some split bound clears [a, a + w] from the values at both ends:
+    Y >= min(Y_lo(a), Y_lo(b)) - M2_lo w^2/8 + max(-A_hi, (Y_hi(a) + Y_hi(b) - L_hi w)/2) - eps."""
+    for k in range(ylo_a.shape[0]):
+        la = sigma * (Kp * fa + ylo_a[k])
+        lb = sigma * (Kp * fb + ylo_b[k])
+        M2 = abs(Kp) * fa * inv_tau * inv_tau + ea * m2low[k]
+        hi = max(-ea * ahigh[k], 0.5 * ((ya - la) + (yb - lb) - ea * lhigh[k] * w))
+        if min(la, lb) - M2 * w * w / 8.0 + hi - eps > lam:
+            return True
+    return False
+
+
 @njit(cache=True, nogil=True)
 def march(
     t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, cut, ahigh, lhigh, m2low, H, eps, Wv,
@@ -239,6 +257,7 @@ def march(
         b = math.inf
         yb = 0.0
         graze = False
+        ev0 = n_evals
         while True:
             t_tol = t_rtol * max(t, 1e-3)
             if b < math.inf and b - t <= t_tol:
@@ -262,9 +281,26 @@ def march(
                         yb = yw
                         continue
             lev = _level_at_most(hj, wc)
-            if hj[lev] > wc or hj[lev] < 0.25 * t_tol:
-                # cannot clear a useful step: root bracketed, or a near-graze
+            if hj[lev] > wc or hj[lev] < 1e-11 * max(t, 1e-3) or n_evals - ev0 > GRAZE_EVALS:
+                # cannot clear a useful step: shrink the bracket from the right by
+                # probes for a proven crossing inside it, or a near-graze
                 if b < math.inf:
+                    shrunk = False
+                    lp = _level_at_most(hj, 0.5 * (b - t))
+                    while hj[lp] >= 0.25 * t_tol and t + hj[lp] < b:
+                        y1, yp1 = _advance_split(z, rho[lp], zt, A, D, cut, ylo_t, yplo_t)
+                        n_evals += 1
+                        yw = sigma * (Kp * f * rfac[lp] + y1)
+                        if yw + eps <= lamj:
+                            b = t + hj[lp]
+                            yb = yw
+                            shrunk = True
+                            break
+                        lp += 2
+                        if lp >= hj.shape[0]:
+                            break
+                    if shrunk:
+                        continue
                     break
                 t_cap = 1e-4 * max(t, 1e-3)
                 lp = _level_at_most(hj, 0.25 * t_tol)
@@ -281,6 +317,29 @@ def march(
                     break
                 graze = True
                 break
+            if n_evals - ev0 > 30 and hj[lev] < 1e-4 * max(t, 1e-3):
+                # small certified steps (near a shallow dip): try longer steps cleared by
+                # the two-point split bound (values at both ends)
+                crossed = False
+                for dl in (8, 4):
+                    lt = lev - dl
+                    if lt < 0 or t + hj[lt] >= b:
+                        continue
+                    y1, yp1 = _advance_split(z, rho[lt], zt, A, D, cut, ylo_t, yplo_t)
+                    n_evals += 1
+                    fb = f * rfac[lt]
+                    yw = sigma * (Kp * fb + y1)
+                    if yw + eps <= lamj:
+                        b = t + hj[lt]
+                        yb = yw
+                        crossed = True
+                        break
+                    if _two_point_clears(ya, yw, f, fb, ea, sigma, Kp, inv_tau, eps, lamj,
+                                         ylo, ylo_t, ahigh, lhigh, m2low, hj[lt]):
+                        lev = lt
+                        break
+                if crossed:
+                    continue
             w = hj[lev]
             y1, yp1 = _advance_split(z, rho[lev], zt, A, D, cut, ylo, yplo)
             n_evals += 1
