@@ -44,10 +44,13 @@ def _version() -> str:
     return __version__
 
 
-def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_rtol=1e-6):
+def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_rtol=1e-6,
+                threads: int = 1):
     """Solve every (beta, tau) of one chunk at damping H; arrays of shape (len(beta), len(taus)).
 
-    Module level and picklable: this is what dask workers run.
+    Module level and picklable: this is what dask workers run.  ``threads`` > 1 solves
+    the columns on a thread pool (the compiled kernels release the GIL); each column
+    is solved exactly as with one thread, so the result does not depend on it.
     """
     beta = np.asarray(beta, dtype=float)
     taus = np.asarray(taus, dtype=float)
@@ -62,8 +65,17 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
         "fallback": np.zeros((nb, nt), bool),
         "n_modes": np.zeros(nt, np.int64),
     }
-    for k, tau in enumerate(taus):
-        c = solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol, t_rtol=t_rtol)
+    def one(tau):
+        return solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol, t_rtol=t_rtol)
+
+    if threads > 1 and nt > 1:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=min(threads, nt)) as pool:
+            cols = list(pool.map(one, taus))
+    else:
+        cols = [one(tau) for tau in taus]
+    for k, c in enumerate(cols):
         out["jumped"][:, k] = c.jumped
         out["t_jump"][:, k] = c.t_jump
         out["t_jump_error"][:, k] = c.t_jump_error
@@ -202,7 +214,7 @@ def _check_output(path: Path | None, overwrite: bool, resume: bool) -> str | Non
 def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float = DEFAULT_RTOL,
           t_rtol: float = 1e-6, scheduler=None, client=None, output=None, overwrite: bool = False,
           resume: bool = False, tau_block: int | None = None, progress: bool | None = None,
-          max_chunks: int | None = None) -> xr.Dataset:
+          max_chunks: int | None = None, threads: int | None = None) -> xr.Dataset:
     """Phase diagram over the grid beta x tau x damping (beyond the paper; SI "Phase diagram").
 
     Parameters
@@ -219,6 +231,9 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
         Continue an interrupted zarr sweep: finished chunks are kept, not recomputed.
     max_chunks : int, optional
         Stop after this many chunks (used to test interruption and resume).
+    threads : int, optional
+        Threads per chunk for the tau columns; default: the CPU count in-process and
+        1 on dask (its workers are already parallel).  Results do not depend on it.
 
     Returns
     -------
@@ -270,7 +285,10 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
             if not bool(ds["chunk_done"].values[h, a:b].all())]
     if max_chunks is not None:
         todo = todo[:max_chunks]
-    tasks = [(beta, tau[a:b], float(damping[h]), sign, modes, rtol, t_rtol) for h, a, b in todo]
+    if threads is None:
+        threads = (os.cpu_count() or 1) if (scheduler is None and client is None) else 1
+    tasks = [(beta, tau[a:b], float(damping[h]), sign, modes, rtol, t_rtol, int(threads))
+             for h, a, b in todo]
     for i, res in run_tasks(solve_chunk, tasks, scheduler, client, progress, "phase diagram"):
         h, a, b = todo[i]
         for v in ("jumped", "t_jump", "t_jump_over_T1", "efficiency_percent", "margin",
