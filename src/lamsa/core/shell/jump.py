@@ -133,6 +133,18 @@ def _sampling_step(series: ModalSeries, t0: float = 0.0) -> float:
 
 
 def _search(series: ModalSeries, t0, t1, floor, coarse=None):
+    """Certified first zero of R_N on [t0, t1], split at 10 tau so that the sampling step
+    resolves the release only while it lasts (see :func:`_search_window`)."""
+    t_split = 10.0 * series.params.tau
+    if t0 < t_split < t1:
+        first = _search_window(series, t0, t_split, floor, coarse)
+        if first.found:
+            return first
+        return _merge(first, _search_window(series, t_split, t1, floor, coarse))
+    return _search_window(series, t0, t1, floor, coarse)
+
+
+def _search_window(series: ModalSeries, t0, t1, floor, coarse=None):
     """Certified first zero of R_N on [t0, t1].
 
     With a ``coarse`` series (n_max = M < N, tail bound eps_M) the search first clears
