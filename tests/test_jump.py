@@ -154,3 +154,27 @@ def _compare_mol(beta, tau, H):
     # MOL at 64 Legendre modes is accurate to ~1e-5 relative on T_jump (docs/numerical.md)
     assert mol.t_jump == pytest.approx(r.t_jump, rel=1e-4)
     assert mol.efficiency_percent == pytest.approx(r.efficiency_percent, rel=1e-3, abs=1e-4)
+
+
+@pytest.mark.parametrize("beta,H", [(10.0, 5.0), (30.0, 2.0)])
+def test_T_jump_and_efficiency_continuous_across_Htau_equal_1(beta, H):
+    """The printed eq:R switches branch at H tau = 1; the regular series does not."""
+    tau = 1.0 / H
+    res = [jump(beta, tau * (1 + d), H) for d in (-1e-9, 0.0, 1e-9)]
+    assert all(r.jumped and r.certified for r in res)
+    # dT_jump/dtau and dE/dtau are O(1): a 1e-9 relative change of tau moves them by ~1e-9
+    for r in (res[0], res[2]):
+        assert r.t_jump == pytest.approx(res[1].t_jump, rel=1e-8)
+        assert r.efficiency_percent == pytest.approx(res[1].efficiency_percent, rel=1e-7)
+
+
+@pytest.mark.parametrize("beta,tau,H", [(10.0, 0.01, 22.0), (5.0, 0.001, 30.0)])
+def test_overdamped_first_mode_against_method_of_lines(beta, tau, H):
+    """H > 2 pi^2: the fundamental is over-damped (left out by the paper); such strong drag
+    stops the jump, which both solvers must agree on (the modal answer is certified)."""
+    r = jump(beta, tau, H)
+    assert r.certified
+    mol = liftoff_mol(beta, tau, H, t_max=3.0, n_grid=64, error_estimate=False)
+    assert r.jumped == mol.jumped
+    if r.jumped:
+        assert mol.t_jump == pytest.approx(r.t_jump, rel=1e-4)
