@@ -18,14 +18,16 @@ from lamsa.core.shell.modal import ModalSeries, ShellParameters
 from lamsa.core.shell.sweep_kernels import column_modes, solve_column
 from lamsa.sweep import sweep
 
-H = 0.01
+H = 0.1
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 512
-BETA = np.geomspace(0.1, 10.0, N)
-TAU = np.geomspace(0.05, 5.0, N)
+BETA = np.geomspace(0.1, 30.0, N)
+TAU = np.geomspace(1e-3, 3.0, N)
+T_RTOL = 1e-6  # the sweep's target relative bracket of T_jump; the scan polishes to the same
 
 
 def brentq_scan(beta, tau, H, t_window, n_modes):
-    """First sign change of R on a uniform grid (step min(1/pi^2, tau)/40), polished by brentq."""
+    """First sign change of R on a uniform grid (step min(1/pi^2, tau)/40), polished by brentq
+    to the sweep's accuracy (relative T_RTOL)."""
     s = ModalSeries(ShellParameters(beta, tau, H), n_modes)
     h = min(1 / math.pi**2, tau) / 40
     T = np.arange(0.0, t_window + h, h)
@@ -37,17 +39,18 @@ def brentq_scan(beta, tau, H, t_window, n_modes):
     if k == 0:
         return True, 0.0
     f = lambda t: float(s.reaction_force(np.array([t]))[0])  # noqa: E731
-    return True, brentq(f, T[k - 1], T[k], xtol=1e-12)
+    return True, brentq(f, T[k - 1], T[k], xtol=1e-12, rtol=T_RTOL)
 
 
 def main():
     solve_column(0.3, H, BETA[:3])  # compile
     t0 = time.perf_counter()
-    ds = sweep(BETA, TAU, [H], progress=False)
+    ds = sweep(BETA, TAU, [H], progress=False, t_rtol=T_RTOL)
     wall = time.perf_counter() - t0
     per_point = wall / (N * N)
-    print(f"{N}x{N} slice at H = {H}, converged modes: {wall:.2f} s "
-          f"({per_point * 1e6:.2f} us/point; goal < 2 s at 512x512)")
+    print(f"{N}x{N} slice at H = {H}, beta {BETA[0]:g}..{BETA[-1]:g}, tau {TAU[0]:g}..{TAU[-1]:g} "
+          f"(log), converged modes ({int(ds['n_modes'].min())}..{int(ds['n_modes'].max())}): "
+          f"{wall:.2f} s ({per_point * 1e6:.2f} us/point); ratio to the goal 2 s: {wall / 2:.2f}")
     print(f"  fallback points re-solved by jump(): {int(ds['fallback'].sum())}, "
           f"uncertified: {int((~ds['certified']).sum())}")
     rng = np.random.default_rng(1)
@@ -69,7 +72,8 @@ def main():
             dis.append((b, t, bool(ref.jumped), float(ref.t_jump), jumped, tj, why))
     per_scan = t_scan / len(idx)
     print(f"(a) brentq scan: {per_scan * 1e3:.1f} ms/point -> ratio {per_scan / per_point:.0f}x "
-          f"(goal >= 1000x); disagrees on {len(dis)}/{len(idx)} sample points")
+          f"(goal >= 1000x: {per_scan / per_point / 1000:.2f} of it); disagrees on "
+          f"{len(dis)}/{len(idx)} sample points")
     for d in dis:
         print("    beta=%.4g tau=%.4g sweep=(%s, %.6g) scan=(%s, %.6g): %s" % d)
     try:

@@ -159,6 +159,43 @@ def test_sweep_on_local_cluster_equals_in_process(reference):
     xr.testing.assert_identical(ds, reference)
 
 
+def test_sweep_threads_do_not_change_the_result(reference):
+    # each column is solved the same way on any thread: results must be bit-identical
+    ds = sweep(**GRID, tau_block=3, threads=1, progress=False)
+    ds2 = sweep(**GRID, tau_block=3, threads=2, progress=False)
+    xr.testing.assert_identical(ds.drop_attrs(), ds2.drop_attrs())
+    for v in ("jumped", "t_jump", "margin", "certified"):
+        np.testing.assert_array_equal(ds[v].values, reference[v].values)
+
+
+def test_column_retry_settles_a_near_graze_in_the_kernel(monkeypatch):
+    # tau = 0.00515... in a 128-beta column (beta = 22.91...): a dip within the column's
+    # truncation band of the threshold before lift-off; the 4x-mode retry decides it in
+    # the kernel (jump() needed ~20 s for it)
+    import lamsa.core.shell.sweep_kernels as sk
+
+    betas = np.geomspace(0.1, 30, 128)
+    tau = float(np.geomspace(1e-3, 3, 128)[26])
+    calls = []
+
+    def no_jump(*args, **kwargs):
+        calls.append(args)
+        raise RuntimeError("handed to jump()")
+
+    monkeypatch.setattr(sk, "jump", no_jump)
+    with pytest.raises(RuntimeError):
+        solve_column(tau, 0.1, betas, _retry_modes=1)  # without the retry: fallback
+    k = int(np.flatnonzero(betas == calls[0][0])[0])
+    c = solve_column(tau, 0.1, betas)  # with it: no call to jump()
+    assert c.certified.all() and not c.fallback.any() and c.jumped[k]
+    beta = betas[k]
+    s = ModalSeries(ShellParameters(beta, tau, 0.1), 4 * c.n_modes)
+    # R changes sign inside the certified bracket (modal R with 4x the modes; R at the
+    # bracket ends is far outside that series' truncation error)
+    lo, hi = c.t_jump[k] - c.t_jump_error[k], c.t_jump[k] + c.t_jump_error[k]
+    assert s.reaction_force(np.array([hi]))[0] <= 0 < s.reaction_force(np.array([lo]))[0]
+
+
 def test_zarr_interrupted_sweep_resumes_to_same_result(tmp_path, reference):
     out = tmp_path / "phase.zarr"
     part = sweep(**GRID, tau_block=2, output=out, max_chunks=3, progress=False)
