@@ -20,6 +20,8 @@ def register(sub) -> None:
     p.add_argument("--n-scan", type=int, default=120, help="log-spaced tau scan points")
     p.add_argument("--tol", type=float, default=1e-4, help="relative tolerance on each end")
     p.add_argument("--modes", default="converged", help="converged | paper | N")
+    p.add_argument("--json", action="store_true",
+                   help="accepted for symmetry with the other commands: the output is always JSON")
     p.set_defaults(func=run)
 
 
