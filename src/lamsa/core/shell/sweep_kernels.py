@@ -127,29 +127,51 @@ def _level_at_least(hj, w):
     return k
 
 
-@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
-def _advance_split(z, rho_j, zt, A, D, cut, ylo, yplo):
-    """zt = z * rho_j; returns (Re sum A zt, Re sum D zt) and the prefix sums over the
-    first cut[k] modes in ylo[k], yplo[k] (the 'low' parts of the split bounds)."""
+@njit(cache=True, nogil=True, fastmath=True)
+def _advance_split(zr, zi, rr, ri, ztr, zti, Ar, Ai, Dr, Di, cut, ylo, yplo):
+    """zt = z rho_j (real and imaginary parts in separate arrays, so the loop is
+    vectorised); returns (Re sum A zt, Re sum D zt) and the prefix sums over the first
+    cut[k] modes in ylo[k], yplo[k] (the 'low' parts of the split bounds)."""
     y = 0.0
     yp = 0.0
     start = 0
     for k in range(cut.shape[0]):
         stop = cut[k]
-        sy = 0.0
-        syp = 0.0
-        for n in range(start, stop):
-            vr = z[n].real * rho_j[n].real - z[n].imag * rho_j[n].imag
-            vi = z[n].real * rho_j[n].imag + z[n].imag * rho_j[n].real
-            zt[n] = complex(vr, vi)
-            sy += A[n].real * vr - A[n].imag * vi
-            syp += D[n].real * vr - D[n].imag * vi
-        y += sy
-        yp += syp
+        if stop > start:
+            sy, syp = _segment(zr[start:stop], zi[start:stop], rr[start:stop], ri[start:stop],
+                               ztr[start:stop], zti[start:stop], Ar[start:stop],
+                               Ai[start:stop], Dr[start:stop], Di[start:stop])
+            y += sy
+            yp += syp
         ylo[k] = y
         yplo[k] = yp
         start = stop
     return y, yp
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _segment(zr, zi, rr, ri, ztr, zti, Ar, Ai, Dr, Di):
+    """One block of :func:`_advance_split` (a flat loop, which the compiler vectorises)."""
+    sy = 0.0
+    syp = 0.0
+    for n in range(zr.shape[0]):
+        vr = zr[n] * rr[n] - zi[n] * ri[n]
+        vi = zr[n] * ri[n] + zi[n] * rr[n]
+        ztr[n] = vr
+        zti[n] = vi
+        sy += Ar[n] * vr - Ai[n] * vi
+        syp += Dr[n] * vr - Di[n] * vi
+    return sy, syp
+
+
+@njit(cache=True)
+def _velocity_ri(zr, zi, E, s, delta, fval, tau, Wv):
+    """:func:`_velocity_at` from the split real/imaginary state."""
+    nv = E.shape[0]
+    z = np.empty(nv, dtype=np.complex128)
+    for n in range(nv):
+        z[n] = complex(zr[n], zi[n])
+    return _velocity_at(z, E, s, delta, fval, tau, Wv)
 
 
 @njit(cache=True)
@@ -217,6 +239,7 @@ def march(
 ):
     """Certified first passage of Y = sigma S below the sorted thresholds ``lam``.
 
+    ``rho``, ``A`` and ``D`` are given as stacked (real, imaginary) parts.
     Resumable: starts at time ``t`` with release value ``f`` and modal state ``z``
     (overwritten), pending thresholds lam[j:] (descending), and stops at ``t_end``
     or when every threshold is resolved.  Every step is cleared *before* it is taken
@@ -231,15 +254,24 @@ def march(
     Returns (t, f, j, n_evals).
     """
     nm = z.shape[0]
-    zt = np.empty(nm, dtype=np.complex128)
+    zr = z.real.copy()
+    zi = z.imag.copy()
+    ztr = np.empty(nm)
+    zti = np.empty(nm)
+    RR = rho[0]
+    RI = rho[1]
+    Ar = A[0]
+    Ai = A[1]
+    Dr = D[0]
+    Di = D[1]
     nk = cut.shape[0]
     ylo = np.empty(nk)
     yplo = np.empty(nk)
     ylo_t = np.empty(nk)
     yplo_t = np.empty(nk)
     inv_tau = 1.0 / tau if tau > 0 else 0.0
-    one = np.ones(nm, dtype=np.complex128)
-    y0, yp0 = _advance_split(z, one, zt, A, D, cut, ylo, yplo)
+    y0, yp0 = _advance_split(zr, zi, np.ones(nm), np.zeros(nm), ztr, zti, Ar, Ai, Dr, Di,
+                             cut, ylo, yplo)
     ya = sigma * (Kp * f + y0)
     ypa = sigma * (-Kp * f * inv_tau + yp0)
     n_evals = 1
@@ -250,7 +282,7 @@ def march(
         status[j] = ST_ROOT
         t_root[j] = 0.0
         t_err[j] = 0.0
-        vel[j] = _velocity_at(z, E, s, 0.0, f, tau, Wv)
+        vel[j] = _velocity_ri(zr, zi, E, s, 0.0, f, tau, Wv)
         minloc[j] = math.inf
         minsamp[j] = ya
         j += 1
@@ -275,7 +307,7 @@ def march(
                 dx = max(dx, wc) + 0.3 * t_tol
                 lx = _level_at_least(hj, dx)
                 if hj[lx] >= dx and t + hj[lx] < b and hj[lx] < 4.0 * max(wc, t_tol):
-                    y1, yp1 = _advance_split(z, rho[lx], zt, A, D, cut, ylo_t, yplo_t)
+                    y1, yp1 = _advance_split(zr, zi, RR[lx], RI[lx], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
                     n_evals += 1
                     yw = sigma * (Kp * f * rfac[lx] + y1)
                     if yw + eps <= lamj:
@@ -290,7 +322,7 @@ def march(
                     shrunk = False
                     lp = _level_at_most(hj, 0.5 * (b - t))
                     while hj[lp] >= 0.25 * t_tol and t + hj[lp] < b:
-                        y1, yp1 = _advance_split(z, rho[lp], zt, A, D, cut, ylo_t, yplo_t)
+                        y1, yp1 = _advance_split(zr, zi, RR[lp], RI[lp], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
                         n_evals += 1
                         yw = sigma * (Kp * f * rfac[lp] + y1)
                         if yw + eps <= lamj:
@@ -308,7 +340,7 @@ def march(
                 lp = _level_at_most(hj, 0.25 * t_tol)
                 while lp > 0 and hj[lp] < t_cap:
                     lp -= 1
-                    y1, yp1 = _advance_split(z, rho[lp], zt, A, D, cut, ylo_t, yplo_t)
+                    y1, yp1 = _advance_split(zr, zi, RR[lp], RI[lp], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
                     n_evals += 1
                     yw = sigma * (Kp * f * rfac[lp] + y1)
                     if yw + eps <= lamj:
@@ -327,7 +359,7 @@ def march(
                     lt = lev - dl
                     if lt < 0 or t + hj[lt] >= b:
                         continue
-                    y1, yp1 = _advance_split(z, rho[lt], zt, A, D, cut, ylo_t, yplo_t)
+                    y1, yp1 = _advance_split(zr, zi, RR[lt], RI[lt], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
                     n_evals += 1
                     fb = f * rfac[lt]
                     yw = sigma * (Kp * fb + y1)
@@ -343,10 +375,10 @@ def march(
                 if crossed:
                     continue
             w = hj[lev]
-            y1, yp1 = _advance_split(z, rho[lev], zt, A, D, cut, ylo, yplo)
+            y1, yp1 = _advance_split(zr, zi, RR[lev], RI[lev], ztr, zti, Ar, Ai, Dr, Di, cut, ylo, yplo)
             n_evals += 1
-            for n in range(nm):
-                z[n] = zt[n]
+            zr, ztr = ztr, zr  # commit the step (swap, no copy)
+            zi, zti = zti, zi
             fb = f * rfac[lev]
             yw = sigma * (Kp * fb + y1)
             ypw = sigma * (-Kp * fb * inv_tau + yp1)
@@ -379,13 +411,15 @@ def march(
             status[j] = ST_ROOT
             t_root[j] = tr
             t_err[j] = b - t
-            vel[j] = _velocity_at(z, E, s, tr - t, f, tau, Wv)
+            vel[j] = _velocity_ri(zr, zi, E, s, tr - t, f, tau, Wv)
             minloc[j] = loc_min[0]
             minsamp[j] = smin
             j += 1
     for k in range(j, J):
         minsamp[k] = smin
         minloc[k] = loc_min[0]
+    for n in range(nm):
+        z[n] = complex(zr[n], zi[n])
     return t, f, j, n_evals
 
 
@@ -570,6 +604,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         certified[zero] = True
         h_max = 1.0 / math.pi**2 / 4.0  # the split bounds make the release term harmless
         hj, rho, rfac = step_tables(series._w[series._iu], H, tau, h_max)
+        rho_ri = np.ascontiguousarray(np.stack((rho.real, rho.imag)))
         Kp_qp, d1, d0 = series.periodic_split()
         m0 = None  # computed when a no-jump certificate is first needed
         P = 2.0 / math.pi
@@ -583,6 +618,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             lam = np.ascontiguousarray(-q)
             A, D, E, s, Kp, Wv = _family_arrays(series, sigma)
             cut, ahigh, lhigh, m2low = _split_bounds(A, s)
+            A_ri = np.ascontiguousarray(np.stack((A.real, A.imag)))
+            D_ri = np.ascontiguousarray(np.stack((D.real, D.imag)))
             J = lam.size
             st = np.zeros(J, np.int64)
             tr = np.full(J, np.nan)
@@ -598,7 +635,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             fam_evals = 0
             t1 = tau * max(0.0, math.log(100.0 / q[0])) + 2 * P
             while True:
-                t, f, j, ne = march(t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, cut, ahigh,
+                t, f, j, ne = march(t, f, z, A_ri, D_ri, E, s, hj, rho_ri, rfac, Kp, sigma, tau, cut, ahigh,
                                     lhigh, m2low, H, eps, Wv, lam[:Jeff], j, t1, t_rtol, st, tr, te, vel,
                                     mloc, msmp, locmin)
                 n_evals += ne
