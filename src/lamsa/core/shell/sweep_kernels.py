@@ -54,7 +54,7 @@ from .modal import ModalSeries, ShellParameters, _tail_sum, modes_for_tolerance
 __all__ = ["march", "step_tables", "evaluate", "solve_column", "column_modes", "ColumnResult"]
 
 #: number of tabulated step levels below h_max (ratio 2^(1/LEVEL_SPLIT) between levels)
-LEVEL_SPLIT = 2
+LEVEL_SPLIT = 4
 N_LEVELS = 48 * LEVEL_SPLIT
 
 ST_PENDING = 0
@@ -330,7 +330,7 @@ def march(
                             yb = yw
                             shrunk = True
                             break
-                        lp += 2
+                        lp += LEVEL_SPLIT  # half the step
                         if lp >= hj.shape[0]:
                             break
                     if shrunk:
@@ -355,7 +355,7 @@ def march(
                 # small certified steps (near a shallow dip): try longer steps cleared by
                 # the two-point split bound (values at both ends)
                 crossed = False
-                for dl in (8, 4):
+                for dl in (4 * LEVEL_SPLIT, 2 * LEVEL_SPLIT):  # 16x, 4x
                     lt = lev - dl
                     if lt < 0 or t + hj[lt] >= b:
                         continue
@@ -602,7 +602,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         zero = F0 == 0
         margin[zero] = 0.5 / beta[zero]
         certified[zero] = True
-        h_max = 1.0 / math.pi**2 / 4.0  # the split bounds make the release term harmless
+        h_max = 1.0 / math.pi**2  # the split bounds make the release term harmless
         hj, rho, rfac = step_tables(series._w[series._iu], H, tau, h_max)
         rho_ri = np.ascontiguousarray(np.stack((rho.real, rho.imag)))
         Kp_qp, d1, d0 = series.periodic_split()
