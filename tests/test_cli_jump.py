@@ -83,3 +83,21 @@ def test_reproduce_lists_and_writes_release_figure(tmp_path, capsys):
     assert code == 0 and (tmp_path / "release_beta10_tau0.01_H0.1.png").exists()
     code, _, err = run(capsys, "reproduce", "--only", "nope", "-o", str(tmp_path))
     assert code == 2 and "unknown figure" in err
+
+
+@pytest.mark.parametrize(
+    "text,fragment",
+    [
+        ("1:0:3", "empty or inverted range"),
+        ("0:1:3:log", "a log axis needs values > 0"),
+        ("1:2:0", "N must be an integer >= 1"),
+        ("1:2:x", "N must be an integer >= 1"),
+        ("a,b", "not a number"),
+        ("1:2:3:lin", "expected A:B:N"),
+    ],
+)
+def test_parse_axis_keeps_its_specific_message(text, fragment):
+    from lamsa.cli._common import UserError, parse_axis
+
+    with pytest.raises(UserError, match=fragment):
+        parse_axis("tau", text)

@@ -77,6 +77,8 @@ def parse_axis(name: str, text: str, *, positive: bool = False) -> np.ndarray:
             values = np.array([float(v) for v in text.split(",") if v.strip() != ""])
             if values.size == 0:
                 raise UserError(f"--{name}: empty list")
+    except UserError:  # a ValueError too: keep its specific message
+        raise
     except ValueError:
         raise UserError(f"--{name}: not a number in {text!r}") from None
     if not np.all(np.isfinite(values)):

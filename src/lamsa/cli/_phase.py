@@ -33,25 +33,8 @@ def register(sub) -> None:
 
 
 def axis(name: str, text: str, positive: bool = False) -> np.ndarray:
-    """:func:`parse_axis` with the range checks done first, so that their specific
-    message (inverted range, N < 1, log axis) is the one the user sees."""
-    parts = str(text).strip().split(":")
-    if len(parts) in (3, 4):
-        try:
-            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-        except ValueError:
-            a = b = n = None
-        if n is not None:
-            if n < 1:
-                raise UserError(f"--{name}: N must be an integer >= 1, got {n}")
-            if b < a or (b == a and n > 1):
-                raise UserError(f"--{name}: empty or inverted range {a} to {b}")
-            if len(parts) == 4 and (a <= 0 or b <= 0):
-                raise UserError(f"--{name}: a log axis needs values > 0, got {text!r}")
-    values = parse_axis(name, text, positive=positive)
-    if positive and np.any(values <= 0):
-        raise UserError(f"--{name}: values must be > 0, got {text!r}")
-    return values
+    """An axis of the sweep (:func:`parse_axis`)."""
+    return parse_axis(name, text, positive=positive)
 
 
 def parse_grid(args):
