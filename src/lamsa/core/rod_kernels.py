@@ -42,6 +42,17 @@ def _thomas(a, b, c, d, out):
 
 
 @njit(cache=True)
+def _free_end_rows(sa, sb, sc, rhs, n):
+    """End rows of the tridiagonal contact system in flight: no end multiplier (identity rows)."""
+    sb[0] = 1.0
+    sc[0] = 0.0
+    rhs[0] = 0.0
+    sb[n + 1] = 1.0
+    sa[n + 1] = 0.0
+    rhs[n + 1] = 0.0
+
+
+@njit(cache=True)
 def bending_energy(x, z, kappa, ds):
     """Discrete bending energy sum_j (phi_j - kappa ds)^2/(2 ds) [E I/l]."""
     n = x.shape[0] - 1
@@ -283,12 +294,7 @@ def integrate(x, z, vx, vz, m, ds, kappa, g, H, dt, fvals, latch0, ic, contact,
                 sa[n + 1] = -2.0 * h * w[n] * dze[n - 1]
                 res = max(res, abs(zn[0]) / ds, abs(zn[n]) / ds)
             else:
-                rhs[0] = 0.0
-                sb[0] = 1.0
-                sc[0] = 0.0
-                rhs[n + 1] = 0.0
-                sb[n + 1] = 1.0
-                sa[n + 1] = 0.0
+                _free_end_rows(sa, sb, sc, rhs, n)
             sa[0] = 0.0
             sc[n + 1] = 0.0
             if res < newton_tol:
@@ -371,12 +377,7 @@ def integrate(x, z, vx, vz, m, ds, kappa, g, H, dt, fvals, latch0, ic, contact,
             sa[n + 1] = -(cxz[n] * dxe[n - 1] + czz[n] * dze[n - 1])
             rhs[n + 1] = -vz[n]
         else:
-            sb[0] = 1.0
-            sc[0] = 0.0
-            rhs[0] = 0.0
-            sb[n + 1] = 1.0
-            sa[n + 1] = 0.0
-            rhs[n + 1] = 0.0
+            _free_end_rows(sa, sb, sc, rhs, n)
         sa[0] = 0.0
         sc[n + 1] = 0.0
         _thomas(sa, sb, sc, rhs, dl)
