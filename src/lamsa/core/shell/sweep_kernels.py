@@ -42,16 +42,17 @@ with :func:`lamsa.core.shell.jump.jump`).
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from numba import njit, uint64
 
 from .._validate import check_nonnegative, check_positive, check_sign
 from .jump import DEFAULT_RTOL, _sup_t_exp, jump, resolve_modes
 from .modal import ModalSeries, ShellParameters, _tail_sum, modes_for_tolerance
 
-__all__ = ["march", "step_tables", "evaluate", "solve_column", "column_modes", "ColumnResult"]
+__all__ = ["march", "step_table", "step_sizes", "solve_column", "column_modes", "ColumnResult"]
 
 #: number of tabulated step levels below h_max (ratio 2^(1/LEVEL_SPLIT) between levels)
 LEVEL_SPLIT = 4
@@ -65,41 +66,131 @@ ST_UNCERTAIN = 2
 GRAZE_EVALS = 20_000
 #: near-grazing points of a column are retried in the kernel with this many times the modes
 RETRY_MODE_FACTOR = 4
+#: largest tabulated step (the split bounds make the release term harmless)
+H_MAX = 1.0 / math.pi**2
 
 
-def step_tables(w, H, tau, h_max):
-    """Tables rho[j, n] = exp((-H/2 + i w_n) h_j) and r[j] = exp(-h_j/tau), h_j = h_max 2^-j."""
-    hj = h_max * 2.0 ** (-np.arange(N_LEVELS, dtype=float) / LEVEL_SPLIT)
-    s = -0.5 * H + 1j * np.asarray(w, dtype=float)
-    rho = np.exp(hj[:, None] * s[None, :])
-    r = np.exp(-hj / tau) if tau > 0 else np.zeros_like(hj)
-    return hj, np.ascontiguousarray(rho), r
+def step_sizes(h_max: float = H_MAX) -> np.ndarray:
+    """The tabulated steps h_j = h_max 2^(-j/LEVEL_SPLIT), j = 0..N_LEVELS-1."""
+    return h_max * 2.0 ** (-np.arange(N_LEVELS, dtype=float) / LEVEL_SPLIT)
 
 
-@njit(cache=True)
-def evaluate(z, A, D):
-    """(Re sum A z, Re sum D z) at the current state (no advance)."""
-    y = 0.0
-    yp = 0.0
-    for n in range(z.shape[0]):
-        v = z[n]
-        y += A[n].real * v.real - A[n].imag * v.imag
-        yp += D[n].real * v.real - D[n].imag * v.imag
-    return y, yp
+@dataclass
+class StepTable:
+    """rho_j,n = exp((-H/2 + i omega_n) h_j) for the first ``width`` odd modes at one H.
+
+    omega_n = sqrt((n pi)^4 - H^2/4) is computed exactly as in
+    :class:`lamsa.core.shell.modal.ModalSeries`, and rho does not depend on tau: one
+    table serves every column at this H.  Rows are filled on first use by the march
+    (``have``), since a column uses a few dozen of the N_LEVELS step sizes.
+    """
+
+    H: float
+    width: int
+    om: np.ndarray
+    hj: np.ndarray
+    RR: np.ndarray
+    RI: np.ndarray
+    have: np.ndarray
 
 
-@njit(cache=True)
-def _velocity_at(z, E, s, delta, fval, tau, Wv):
-    """V/F0 at t + delta from the state z at t (third-order Taylor of exp(s delta); the
+# one table per thread (rows are filled lazily inside the compiled march, so a table
+# is never shared between threads)
+_TABLES = threading.local()
+
+
+def step_table(H: float, n_odd: int) -> StepTable:
+    """The calling thread's table for damping H with at least ``n_odd`` modes."""
+    cache = getattr(_TABLES, "cache", None)
+    if cache is None:
+        cache = _TABLES.cache = {}
+    tab = cache.get(H)
+    if tab is None or tab.width < n_odd:
+        width = 1 << max(6, int(math.ceil(math.log2(max(n_odd, 1)))))
+        n = np.arange(1, 2 * width, 2, dtype=float)
+        om = np.sqrt((n * math.pi) ** 4 - 0.25 * H**2)
+        tab = StepTable(H, width, om, step_sizes(), np.empty((N_LEVELS, width)),
+                        np.empty((N_LEVELS, width)), np.zeros(N_LEVELS, np.uint8))
+        if len(cache) >= 4:
+            cache.clear()
+        cache[H] = tab
+    return tab
+
+
+@njit(cache=True, nogil=True)
+def _ensure_level(RR, RI, have, om, H, hj, lev):
+    """Fill row ``lev`` of the step table on first use."""
+    if have[lev] == 0:
+        h = hj[lev]
+        e = math.exp(-0.5 * H * h)
+        for n in range(RR.shape[1]):
+            x = om[n] * h
+            RR[lev, n] = e * math.cos(x)
+            RI[lev, n] = e * math.sin(x)
+        have[lev] = 1
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _velocity(wr, wi, Eq, s, delta, fval, tau, Wv):
+    """V/F0 at t + delta from the weighted state w_n = A_n z_n at t: f' W_c + Re sum
+    Eq_n w_n exp(s_n delta), Eq_n = E_n/A_n (third-order Taylor of exp(s delta); the
     weights E_n ~ n^-5 make the error negligible for the tiny delta used)."""
     acc = 0.0
-    for n in range(E.shape[0]):
+    for n in range(Eq.shape[0]):
         x = s[n] * delta
-        e = 1.0 + x * (1.0 + x * (0.5 + x / 6.0))
-        v = z[n] * e
-        acc += E[n].real * v.real - E[n].imag * v.imag
+        e = Eq[n] * (1.0 + x * (1.0 + x * (0.5 + x / 6.0)))
+        acc += e.real * wr[n] - e.imag * wi[n]
     fp = -fval * math.exp(-delta / tau) / tau if tau > 0 else 0.0
     return fp * Wv + acc
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _probe(wr, wi, rr, ri, nm):
+    """Re sum w_n rho_n: the modal part of Y one tabulated step ahead (state unchanged).
+
+    Only the real part is formed: two multiplies per mode, no stores, so the loop runs
+    at the memory bandwidth of four streams."""
+    y = 0.0
+    for n in range(nm):
+        y += wr[n] * rr[n] - wi[n] * ri[n]
+    return y
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _probe_split(wr, wi, rr, ri, cut, ylo):
+    """:func:`_probe` with the prefix sums over the first cut[k] modes in ylo[k]."""
+    y = 0.0
+    start = uint64(0)  # unsigned: no negative-index wraparound, so the loop vectorises
+    for k in range(cut.shape[0]):
+        stop = uint64(cut[k])
+        for n in range(start, stop):
+            y += wr[n] * rr[n] - wi[n] * ri[n]
+        ylo[k] = y
+        start = stop
+    return y
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def _commit(wr, wi, rr, ri, om, H, cut, ylo, yplo):
+    """Advance the state in place, w <- w rho, and return (Re sum w, Re sum s w) with the
+    prefix sums over the first cut[k] modes in ylo[k], yplo[k] (the 'low' parts of the
+    split bounds); Re(s w) = -H/2 Re w - omega Im w."""
+    y = 0.0
+    yo = 0.0
+    start = uint64(0)  # unsigned: no negative-index wraparound, so the loop vectorises
+    for k in range(cut.shape[0]):
+        stop = uint64(cut[k])
+        for n in range(start, stop):
+            vr = wr[n] * rr[n] - wi[n] * ri[n]
+            vi = wr[n] * ri[n] + wi[n] * rr[n]
+            wr[n] = vr
+            wi[n] = vi
+            y += vr
+            yo += om[n] * vi
+        ylo[k] = y
+        yplo[k] = -0.5 * H * y - yo
+        start = stop
+    return y, -0.5 * H * y - yo
 
 
 @njit(cache=True)
@@ -127,53 +218,6 @@ def _level_at_least(hj, w):
     return k
 
 
-@njit(cache=True, nogil=True, fastmath=True)
-def _advance_split(zr, zi, rr, ri, ztr, zti, Ar, Ai, Dr, Di, cut, ylo, yplo):
-    """zt = z rho_j (real and imaginary parts in separate arrays, so the loop is
-    vectorised); returns (Re sum A zt, Re sum D zt) and the prefix sums over the first
-    cut[k] modes in ylo[k], yplo[k] (the 'low' parts of the split bounds)."""
-    y = 0.0
-    yp = 0.0
-    start = 0
-    for k in range(cut.shape[0]):
-        stop = cut[k]
-        if stop > start:
-            sy, syp = _segment(zr[start:stop], zi[start:stop], rr[start:stop], ri[start:stop],
-                               ztr[start:stop], zti[start:stop], Ar[start:stop],
-                               Ai[start:stop], Dr[start:stop], Di[start:stop])
-            y += sy
-            yp += syp
-        ylo[k] = y
-        yplo[k] = yp
-        start = stop
-    return y, yp
-
-
-@njit(cache=True, nogil=True, fastmath=True)
-def _segment(zr, zi, rr, ri, ztr, zti, Ar, Ai, Dr, Di):
-    """One block of :func:`_advance_split` (a flat loop, which the compiler vectorises)."""
-    sy = 0.0
-    syp = 0.0
-    for n in range(zr.shape[0]):
-        vr = zr[n] * rr[n] - zi[n] * ri[n]
-        vi = zr[n] * ri[n] + zi[n] * rr[n]
-        ztr[n] = vr
-        zti[n] = vi
-        sy += Ar[n] * vr - Ai[n] * vi
-        syp += Dr[n] * vr - Di[n] * vi
-    return sy, syp
-
-
-@njit(cache=True)
-def _velocity_ri(zr, zi, E, s, delta, fval, tau, Wv):
-    """:func:`_velocity_at` from the split real/imaginary state."""
-    nv = E.shape[0]
-    z = np.empty(nv, dtype=np.complex128)
-    for n in range(nv):
-        z[n] = complex(zr[n], zi[n])
-    return _velocity_at(z, E, s, delta, fval, tau, Wv)
-
-
 @njit(cache=True)
 def _quad_width(G, b1, M2):
     """Largest w with G + b1 x - M2 x^2/2 > 0 on [0, w] (G > 0, M2 >= 0)."""
@@ -186,7 +230,7 @@ def _quad_width(G, b1, M2):
 
 
 @njit(cache=True)
-def _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lam, ylo, yplo,
+def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
                  ahigh, lhigh, m2low):
     """Certified clearing width from the current point (module docstring, split bounds).
 
@@ -200,8 +244,8 @@ def _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lam, ylo, yplo,
     fK = abs(Kp) * f
     for k in range(ylo.shape[0]):
         M2 = fK * inv_tau * inv_tau + ea * m2low[k]
-        yl = sigma * (Kp * f + ylo[k])
-        ypl = sigma * (-Kp * f * inv_tau + yplo[k])
+        yl = Kp * f + ylo[k]
+        ypl = -Kp * f * inv_tau + yplo[k]
         G = yl - ea * ahigh[k] - eps - lam
         if G > 0.0:
             w = _quad_width(G, ypl, M2)
@@ -216,13 +260,13 @@ def _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lam, ylo, yplo,
 
 
 @njit(cache=True)
-def _two_point_clears(ya, yb, fa, fb, ea, sigma, Kp, inv_tau, eps, lam, ylo_a, ylo_b,
+def _two_point_clears(ya, yb, fa, fb, ea, Kp, inv_tau, eps, lam, ylo_a, ylo_b,
                       ahigh, lhigh, m2low, w):
     """True if some split bound clears [a, a + w] from the values at both ends:
     Y >= min(Y_lo(a), Y_lo(b)) - M2_lo w^2/8 + max(-A_hi, (Y_hi(a) + Y_hi(b) - L_hi w)/2) - eps."""
     for k in range(ylo_a.shape[0]):
-        la = sigma * (Kp * fa + ylo_a[k])
-        lb = sigma * (Kp * fb + ylo_b[k])
+        la = Kp * fa + ylo_a[k]
+        lb = Kp * fb + ylo_b[k]
         M2 = abs(Kp) * fa * inv_tau * inv_tau + ea * m2low[k]
         hi = max(-ea * ahigh[k], 0.5 * ((ya - la) + (yb - lb) - ea * lhigh[k] * w))
         if min(la, lb) - M2 * w * w / 8.0 + hi - eps > lam:
@@ -232,48 +276,44 @@ def _two_point_clears(ya, yb, fa, fb, ea, sigma, Kp, inv_tau, eps, lam, ylo_a, y
 
 @njit(cache=True, nogil=True)
 def march(
-    t, f, z, A, D, E, s, hj, rho, rfac, Kp, sigma, tau, cut, ahigh, lhigh, m2low, H, eps, Wv,
-    lam, j, t_end, t_rtol,
+    t, f, wr, wi, om, Eq, s, hj, RR, RI, have, rfac, Kp, tau, cut, ahigh, lhigh, m2low, H,
+    eps, Wv, lam, j, t_end, t_rtol,
     status, t_root, t_err, vel, minloc, minsamp,
     loc_min,
 ):
     """Certified first passage of Y = sigma S below the sorted thresholds ``lam``.
 
-    ``rho``, ``A`` and ``D`` are given as stacked (real, imaginary) parts.
-    Resumable: starts at time ``t`` with release value ``f`` and modal state ``z``
-    (overwritten), pending thresholds lam[j:] (descending), and stops at ``t_end``
-    or when every threshold is resolved.  Every step is cleared *before* it is taken
-    by the split second-order bounds of :func:`_clear_width` (no rejected steps);
-    a crossing is proven by a probe just past the Newton prediction of the root.
-    Fills, per threshold: ``status`` (1 root, 2 near-graze, uncertain), ``t_root``
-    and its certified bracket width ``t_err``, ``vel`` (V/F0 at the root),
-    ``minloc`` (smallest sampled local minimum of Y before the root, +inf if none)
-    and ``minsamp`` (smallest sample so far).  ``loc_min`` (1-element array) carries
-    the running smallest local minimum.
+    The state is the weighted modal state w_n = A_n z_n(t) (real parts ``wr``,
+    imaginary parts ``wi``, advanced in place; sigma folded into A and K' by
+    :func:`_family_arrays`), so Y = K' f + Re sum w_n and
+    Y' = -K' f/tau + Re sum s_n w_n; ``RR``, ``RI`` hold rho_j,n for the
+    tabulated steps ``hj`` (any number of columns >= the number of modes; row j is
+    filled on first use, flagged in ``have``; ``om`` has the table's width).
+    Resumable: starts at time ``t`` with release value ``f`` and state ``w``,
+    pending thresholds lam[j:] (descending), and stops at ``t_end`` or when every
+    threshold is resolved.  Every step is cleared *before* it is taken by the split
+    second-order bounds of :func:`_clear_width` (no rejected steps); a crossing is
+    proven by a probe just past the Newton prediction of the root.  Fills, per
+    threshold: ``status`` (1 root, 2 near-graze, uncertain), ``t_root`` and its
+    certified bracket width ``t_err``, ``vel`` (V/F0 at the root), ``minloc``
+    (smallest sampled local minimum of Y before the root, +inf if none) and
+    ``minsamp`` (smallest sample so far).  ``loc_min`` (1-element array) carries the
+    running smallest local minimum.
 
     Returns (t, f, j, n_evals).
     """
-    nm = z.shape[0]
-    zr = z.real.copy()
-    zi = z.imag.copy()
-    ztr = np.empty(nm)
-    zti = np.empty(nm)
-    RR = rho[0]
-    RI = rho[1]
-    Ar = A[0]
-    Ai = A[1]
-    Dr = D[0]
-    Di = D[1]
+    nm = wr.shape[0]
     nk = cut.shape[0]
     ylo = np.empty(nk)
     yplo = np.empty(nk)
     ylo_t = np.empty(nk)
-    yplo_t = np.empty(nk)
     inv_tau = 1.0 / tau if tau > 0 else 0.0
-    y0, yp0 = _advance_split(zr, zi, np.ones(nm), np.zeros(nm), ztr, zti, Ar, Ai, Dr, Di,
-                             cut, ylo, yplo)
-    ya = sigma * (Kp * f + y0)
-    ypa = sigma * (-Kp * f * inv_tau + yp0)
+    # sums at the current state (a zero step: rho = 1)
+    one_r = np.ones(nm)
+    one_i = np.zeros(nm)
+    y0, yp0 = _commit(wr, wi, one_r, one_i, om, H, cut, ylo, yplo)
+    ya = Kp * f + y0
+    ypa = -Kp * f * inv_tau + yp0
     n_evals = 1
     J = lam.shape[0]
     prev_dir = 0.0
@@ -282,7 +322,7 @@ def march(
         status[j] = ST_ROOT
         t_root[j] = 0.0
         t_err[j] = 0.0
-        vel[j] = _velocity_ri(zr, zi, E, s, 0.0, f, tau, Wv)
+        vel[j] = _velocity(wr, wi, Eq, s, 0.0, f, tau, Wv)
         minloc[j] = math.inf
         minsamp[j] = ya
         j += 1
@@ -297,7 +337,7 @@ def march(
             if b < math.inf and b - t <= t_tol:
                 break
             ea = math.exp(-0.5 * H * t)
-            wc = 0.999 * _clear_width(ya, ypa, f, ea, sigma, Kp, tau, inv_tau, eps, lamj,
+            wc = 0.999 * _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lamj,
                                       ylo, yplo, ahigh, lhigh, m2low)
             if b < math.inf:
                 wc = min(wc, b - t)
@@ -307,9 +347,10 @@ def march(
                 dx = max(dx, wc) + 0.3 * t_tol
                 lx = _level_at_least(hj, dx)
                 if hj[lx] >= dx and t + hj[lx] < b and hj[lx] < 4.0 * max(wc, t_tol):
-                    y1, yp1 = _advance_split(zr, zi, RR[lx], RI[lx], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
+                    _ensure_level(RR, RI, have, om, H, hj, lx)
+                    y1 = _probe(wr, wi, RR[lx], RI[lx], nm)
                     n_evals += 1
-                    yw = sigma * (Kp * f * rfac[lx] + y1)
+                    yw = Kp * f * rfac[lx] + y1
                     if yw + eps <= lamj:
                         b = t + hj[lx]
                         yb = yw
@@ -322,9 +363,10 @@ def march(
                     shrunk = False
                     lp = _level_at_most(hj, 0.5 * (b - t))
                     while hj[lp] >= 0.25 * t_tol and t + hj[lp] < b:
-                        y1, yp1 = _advance_split(zr, zi, RR[lp], RI[lp], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
+                        _ensure_level(RR, RI, have, om, H, hj, lp)
+                        y1 = _probe(wr, wi, RR[lp], RI[lp], nm)
                         n_evals += 1
-                        yw = sigma * (Kp * f * rfac[lp] + y1)
+                        yw = Kp * f * rfac[lp] + y1
                         if yw + eps <= lamj:
                             b = t + hj[lp]
                             yb = yw
@@ -340,9 +382,10 @@ def march(
                 lp = _level_at_most(hj, 0.25 * t_tol)
                 while lp > 0 and hj[lp] < t_cap:
                     lp -= 1
-                    y1, yp1 = _advance_split(zr, zi, RR[lp], RI[lp], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
+                    _ensure_level(RR, RI, have, om, H, hj, lp)
+                    y1 = _probe(wr, wi, RR[lp], RI[lp], nm)
                     n_evals += 1
-                    yw = sigma * (Kp * f * rfac[lp] + y1)
+                    yw = Kp * f * rfac[lp] + y1
                     if yw + eps <= lamj:
                         b = t + hj[lp]
                         yb = yw
@@ -359,29 +402,29 @@ def march(
                     lt = lev - dl
                     if lt < 0 or t + hj[lt] >= b:
                         continue
-                    y1, yp1 = _advance_split(zr, zi, RR[lt], RI[lt], ztr, zti, Ar, Ai, Dr, Di, cut, ylo_t, yplo_t)
+                    _ensure_level(RR, RI, have, om, H, hj, lt)
+                    y1 = _probe_split(wr, wi, RR[lt], RI[lt], cut, ylo_t)
                     n_evals += 1
                     fb = f * rfac[lt]
-                    yw = sigma * (Kp * fb + y1)
+                    yw = Kp * fb + y1
                     if yw + eps <= lamj:
                         b = t + hj[lt]
                         yb = yw
                         crossed = True
                         break
-                    if _two_point_clears(ya, yw, f, fb, ea, sigma, Kp, inv_tau, eps, lamj,
+                    if _two_point_clears(ya, yw, f, fb, ea, Kp, inv_tau, eps, lamj,
                                          ylo, ylo_t, ahigh, lhigh, m2low, hj[lt]):
                         lev = lt
                         break
                 if crossed:
                     continue
             w = hj[lev]
-            y1, yp1 = _advance_split(zr, zi, RR[lev], RI[lev], ztr, zti, Ar, Ai, Dr, Di, cut, ylo, yplo)
+            _ensure_level(RR, RI, have, om, H, hj, lev)
+            y1, yp1 = _commit(wr, wi, RR[lev], RI[lev], om, H, cut, ylo, yplo)
             n_evals += 1
-            zr, ztr = ztr, zr  # commit the step (swap, no copy)
-            zi, zti = zti, zi
             fb = f * rfac[lev]
-            yw = sigma * (Kp * fb + y1)
-            ypw = sigma * (-Kp * fb * inv_tau + yp1)
+            yw = Kp * fb + y1
+            ypw = -Kp * fb * inv_tau + yp1
             t = t + w
             f = fb
             if prev_dir < 0.0 and ypw >= 0.0:
@@ -411,36 +454,35 @@ def march(
             status[j] = ST_ROOT
             t_root[j] = tr
             t_err[j] = b - t
-            vel[j] = _velocity_ri(zr, zi, E, s, tr - t, f, tau, Wv)
+            vel[j] = _velocity(wr, wi, Eq, s, tr - t, f, tau, Wv)
             minloc[j] = loc_min[0]
             minsamp[j] = smin
             j += 1
     for k in range(j, J):
         minsamp[k] = smin
         minloc[k] = loc_min[0]
-    for n in range(nm):
-        z[n] = complex(zr[n], zi[n])
     return t, f, j, n_evals
 
 
 # ----------------------------------------------------------------------------- driver
 def _family_arrays(series, sigma):
-    """Complex coefficients of Y = sigma S (A, D), of V/F0 (E, Wv) and the K' term."""
+    """Y = sigma S = K' f + Re sum A_n z_n with the sign folded in (A = sigma c (a - i b/omega),
+    K' = sigma (1/2 - sum c a)), the exponents s, and V/F0 = f' Wv + Re sum Eq_n A_n z_n."""
     iu = series._iu
     a, b, w, c = series._a[iu], series._b[iu], series._w[iu], series._c[iu]
     H, tau = series.params.H, series.params.tau
     s = -0.5 * H + 1j * w
-    A = c * (a - 1j * b / w)
-    D = A * s
-    Kp = 0.5 - float(np.sum(c * a))
+    A = sigma * (c * (a - 1j * b / w))
+    Kp = sigma * (0.5 - float(np.sum(c * a)))
     # V/F0 = f' (sum w_n - sum w_n a_n) + Re sum E_n z_n (modal.com_velocity); the
     # weights w_n = 4 sin(n pi/2)/(n pi lambda_n) fall like n^-5: 101 odd modes suffice
     nv = min(iu.size, 101)
     wn = (4.0 * series._sin / (series.n * math.pi * series._lam))[iu][:nv]
     E = wn * ((b[:nv] - 0.5 * H * a[:nv]) + 1j * (a[:nv] * w[:nv] ** 2 + 0.5 * H * b[:nv]) / w[:nv])
     Wv = float(np.sum(wn) - np.sum(wn * a[:nv])) if tau > 0 else 0.0
-    return (np.ascontiguousarray(A), np.ascontiguousarray(D), np.ascontiguousarray(E),
-            np.ascontiguousarray(s), Kp, Wv)
+    # the march carries w_n = A_n z_n; A_n != 0 since b_n = lambda_n tau/D_n + H a_n/2 > 0
+    Eq = E / A[:nv]
+    return np.ascontiguousarray(A), np.ascontiguousarray(Eq), np.ascontiguousarray(s), Kp, Wv
 
 
 def _split_bounds(A, s):
@@ -571,8 +613,9 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         reports points it cannot prove.
     """
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
-    for b_ in beta:
-        check_positive("beta", b_)
+    bad = ~(np.isfinite(beta) & (beta > 0))
+    if bad.any():
+        check_positive("beta", float(beta[np.argmax(bad)]))  # raises, naming the value
     tau = check_nonnegative("tau", tau)
     H = check_nonnegative("damping H", H)
     sign = check_sign("curvature_sign", sign)
@@ -602,9 +645,11 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         zero = F0 == 0
         margin[zero] = 0.5 / beta[zero]
         certified[zero] = True
-        h_max = 1.0 / math.pi**2  # the split bounds make the release term harmless
-        hj, rho, rfac = step_tables(series._w[series._iu], H, tau, h_max)
-        rho_ri = np.ascontiguousarray(np.stack((rho.real, rho.imag)))
+        tab = step_table(H, series._iu.size)
+        if not np.array_equal(tab.om[:series._iu.size], series._w[series._iu]):
+            raise AssertionError("step table frequencies differ from the modal series")
+        hj = tab.hj
+        rfac = np.exp(-hj / tau)
         Kp_qp, d1, d0 = series.periodic_split()
         m0 = None  # computed when a no-jump certificate is first needed
         P = 2.0 / math.pi
@@ -616,10 +661,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             order = np.argsort(q, kind="stable")  # ascending q = descending lambda
             idx, q = idx[order], q[order]
             lam = np.ascontiguousarray(-q)
-            A, D, E, s, Kp, Wv = _family_arrays(series, sigma)
+            A, Eq, s, Kp, Wv = _family_arrays(series, sigma)
             cut, ahigh, lhigh, m2low = _split_bounds(A, s)
-            A_ri = np.ascontiguousarray(np.stack((A.real, A.imag)))
-            D_ri = np.ascontiguousarray(np.stack((D.real, D.imag)))
             J = lam.size
             st = np.zeros(J, np.int64)
             tr = np.full(J, np.nan)
@@ -628,16 +671,17 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             mloc = np.full(J, np.inf)
             msmp = np.full(J, np.inf)
             locmin = np.array([np.inf])
-            z = np.ones(s.size, np.complex128)
+            wr = np.ascontiguousarray(A.real)  # the weighted state w = A z at T = 0
+            wi = np.ascontiguousarray(A.imag)
             t, f, j = 0.0, 1.0, 0
             Jeff = J
             no_jump = np.zeros(J, bool)
             fam_evals = 0
             t1 = tau * max(0.0, math.log(100.0 / q[0])) + 2 * P
             while True:
-                t, f, j, ne = march(t, f, z, A_ri, D_ri, E, s, hj, rho_ri, rfac, Kp, sigma, tau, cut, ahigh,
-                                    lhigh, m2low, H, eps, Wv, lam[:Jeff], j, t1, t_rtol, st, tr, te, vel,
-                                    mloc, msmp, locmin)
+                t, f, j, ne = march(t, f, wr, wi, tab.om, Eq, s, hj, tab.RR, tab.RI, tab.have, rfac,
+                                    Kp, tau, cut, ahigh, lhigh, m2low, H, eps, Wv, lam[:Jeff],
+                                    j, t1, t_rtol, st, tr, te, vel, mloc, msmp, locmin)
                 n_evals += ne
                 fam_evals += ne
                 if j >= Jeff:
@@ -667,23 +711,26 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                     # H = 0: S = K' f + Q0 is periodic once f has decayed, so marching
                     # on cannot change the answer: the rest is undetermined
                     break
-            for k in range(J):
-                i = idx[k]
-                if st[k] == ST_ROOT:
-                    jumped[i] = True
-                    t_jump[i] = tr[k]
-                    t_err[i] = te[k]
-                    V = F0[i] * vel[k]
-                    eff[i] = 100.0 * 0.5 * V * V / E0[i]
-                    margin[i] = abs(F0[i]) * (q[k] + mloc[k]) if np.isfinite(mloc[k]) else np.nan
-                    certified[i] = te[k] <= 1e-4 * max(tr[k], 1e-3)
-                elif no_jump[k]:
-                    margin[i] = abs(F0[i]) * (q[k] + msmp[k])
-                    certified[i] = True
-                elif st[k] == ST_UNCERTAIN:
-                    fallback[i] = True
-                else:  # undetermined: no lift-off found, none excluded (as jump() reports)
-                    margin[i] = abs(F0[i]) * (q[k] + msmp[k])
+            root = st == ST_ROOT
+            nj = ~root & no_jump
+            unc = ~root & ~nj & (st == ST_UNCERTAIN)
+            rest = ~root & ~nj & ~unc  # undetermined: no lift-off found, none excluded
+            i = idx[root]
+            jumped[i] = True
+            t_jump[i] = tr[root]
+            t_err[i] = te[root]
+            V = F0[i] * vel[root]
+            eff[i] = 100.0 * 0.5 * V * V / E0[i]
+            with np.errstate(invalid="ignore"):
+                margin[i] = np.where(np.isfinite(mloc[root]), np.abs(F0[i]) * (q[root] + mloc[root]),
+                                     np.nan)
+            certified[i] = te[root] <= 1e-4 * np.maximum(tr[root], 1e-3)
+            i = idx[nj]
+            margin[i] = np.abs(F0[i]) * (q[nj] + msmp[nj])
+            certified[i] = True
+            fallback[idx[unc]] = True
+            i = idx[rest]
+            margin[i] = np.abs(F0[i]) * (q[rest] + msmp[rest])
             fallback[idx[(st == ST_ROOT) & ~certified[idx]]] = True
     redo = np.flatnonzero(fallback)
     if redo.size and _retry_modes > 1 and not (tau == 0 or over) and policy == "converged":
