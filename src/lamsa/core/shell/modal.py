@@ -212,6 +212,7 @@ class ModalSeries:
         # split the under-damped modes for speed
         self._iu = np.flatnonzero(under)
         self._lip_consts = None
+        self._tail_cache = None
         # quasi-static (particular) part summed over ALL modes, as the paper's closed-form
         # y-term does: S = f K_c + sum_{n <= N} c_n hom_n, V = F0 (f' W_c + sum w_n hom_n')
         self._Kc, self._Wc = _quasi_static_sums(p, n[-1], self._c[under], self._a[under],
@@ -388,7 +389,13 @@ class ModalSeries:
         p = self.params
         if p.tau == 0:
             return math.inf
-        return abs(p.F0) * _tail_sum(p, self.n_max)
+        return abs(p.F0) * self._tail()
+
+    def _tail(self) -> float:
+        """:func:`_tail_sum` for this series (cached: it does not depend on T)."""
+        if self._tail_cache is None:
+            self._tail_cache = _tail_sum(self.params, self.n_max)
+        return self._tail_cache
 
     def transient_bound(self, T: float) -> float:
         """Rigorous bound on sup_{T' >= T} |R(T') - 1/(2 beta)| for the infinite series (tau > 0)."""
@@ -402,7 +409,7 @@ class ModalSeries:
         total += damp * float(np.sum(np.abs(c) * (np.abs(a) + np.abs(b) / w)))
         for mode in self._over:
             total += abs(self._c[mode.index]) * self._over_sup(mode, T)
-        return abs(p.F0) * (total + _tail_sum(p, self.n_max))
+        return abs(p.F0) * (total + self._tail())
 
     def _over_sup(self, mode: _Overdamped, Ta: float, deriv: bool = False) -> float:
         """sup_{T >= Ta} |h_n(T)| (or |h_n'|) for an over-damped mode.
@@ -503,13 +510,17 @@ def _quasi_static_sums(p: ShellParameters, n_last: float, c, a, wV) -> tuple[flo
 
     1/2 = sum c_n and 5/384 = sum 4 sin(n pi/2)/(n pi)^5 exactly (Dirichlet beta(1), beta(5)).
     The modes of the series are summed from the arrays, those beyond explicitly up to
-    max(4 N, 40001); the remainder is below |1 - H tau|/(2 pi^5 tau^2 M^4) (< 1e-13 here).
+    M.  Beyond the modes with D_n <= 0 the terms alternate in sign (sin(n pi/2)) and
+    fall in size, so the remainder is below the first omitted term,
+    2|1 - H tau|/(pi^5 tau^2 M^5) < 1e-17: M = max(4 N, that M), at most 40001.
     """
     if p.tau == 0:
         return 0.0, 0.0  # f = 0 for T >= 0
     Kc = 0.5 - float(np.sum(c * a))
     Wc = 5.0 / 384.0 - float(np.sum(wV * a))
-    M = int(max(4 * n_last, 40001))
+    q = abs(1.0 - p.H * p.tau)
+    m_alt = (2.0 * q / (math.pi**5 * p.tau**2 * 1e-17)) ** 0.2 if q > 0 else 0.0
+    M = int(max(4 * n_last, min(m_alt + 2, 40001)))
     first = int(n_last) + 2
     if M >= first:
         n = np.arange(first, M + 1, 2, dtype=float)
@@ -527,11 +538,10 @@ def _chunk_eval(flat, func, shape, budget: int = 1 << 22):
     ).reshape(shape)
 
 
-def _tail_sum(p: ShellParameters, n_max: int) -> float:
-    """sum over odd n > n_max of |c_n| sup|h_n| (tau > 0), explicit then by an integral bound."""
+def _tail_block_end(p: ShellParameters, n_max: int, first: int) -> int:
+    """Last (odd) index of the explicit block of :func:`_tail_sum`: up to where the
+    asymptotic bounds hold, at least 4 n_max."""
     tau, H = p.tau, p.H
-    first = n_max + 1 if n_max % 2 == 0 else n_max + 2
-    # explicit block: up to the index where the asymptotic bounds hold, at least 4 n_max
     q = abs(1.0 - H * tau)
     n_cond = max(
         math.sqrt(math.sqrt(2.0 * q) / tau) / math.pi if q > 0 else 0.0,
@@ -541,26 +551,45 @@ def _tail_sum(p: ShellParameters, n_max: int) -> float:
     M = min(M, first + 2_000_000)
     if M % 2 == 0:
         M += 1
-    total = 0.0
-    if M >= first:
-        n = np.arange(first, M + 1, 2, dtype=float)
-        lam = (n * math.pi) ** 4
-        w2 = lam - 0.25 * H * H
-        D = 1.0 - H * tau + lam * tau * tau
-        if np.any(w2 <= 0) or np.any(D <= 0):
-            raise ValueError("tail bound requires under-damped tail modes")
-        a = q / D
-        b = lam * tau / D + 0.5 * H * a
-        total += float(np.sum(2.0 / (n * math.pi) * (2.0 * a + b / np.sqrt(w2))))
-    # beyond M (odd n >= M + 2): lam tau^2 >= 2 q and lam >= H^2/sqrt(2)... give
-    # a <= 2q/(lam tau^2), b <= 2/tau + H q/(lam tau^2), omega >= sqrt(lam/2)
-    # so |c_n| sup|h_n| <= C3/n^3 + C5/n^5 + C7/n^7 (odd n), summed by integrals.
+    return M
+
+
+def _tail_terms(p: ShellParameters, n: np.ndarray) -> np.ndarray:
+    """|c_n| sup|h_n| <= 2/(n pi) (2 a_n + b_n/omega_n) for the odd modes ``n``."""
+    tau, H = p.tau, p.H
+    q = abs(1.0 - H * tau)
+    lam = (n * math.pi) ** 4
+    w2 = lam - 0.25 * H * H
+    D = 1.0 - H * tau + lam * tau * tau
+    if np.any(w2 <= 0) or np.any(D <= 0):
+        raise ValueError("tail bound requires under-damped tail modes")
+    a = q / D
+    b = lam * tau / D + 0.5 * H * a
+    return 2.0 / (n * math.pi) * (2.0 * a + b / np.sqrt(w2))
+
+
+def _tail_remainder(p: ShellParameters, M: int) -> float:
+    """Integral bound of the modes beyond M (odd n >= M + 2): lam tau^2 >= 2 q and
+    lam >= H^2/sqrt(2) give a <= 2q/(lam tau^2), b <= 2/tau + H q/(lam tau^2) and
+    omega >= sqrt(lam/2), so |c_n| sup|h_n| <= C3/n^3 + C5/n^5 + C7/n^7."""
+    tau, H = p.tau, p.H
+    q = abs(1.0 - H * tau)
     pi = math.pi
     C5 = (2 / pi) * (4 * q / (pi**4 * tau**2))
     C3 = (2 / pi) * (2 / tau) * math.sqrt(2) / pi**2
     C7 = (2 / pi) * (H * q / (pi**4 * tau**2)) * math.sqrt(2) / pi**2
-    total += C3 / (4 * M**2) + C5 / (8 * M**4) + C7 / (12 * M**6)
-    return total
+    return C3 / (4 * M**2) + C5 / (8 * M**4) + C7 / (12 * M**6)
+
+
+def _tail_sum(p: ShellParameters, n_max: int) -> float:
+    """sum over odd n > n_max of |c_n| sup|h_n| (tau > 0), explicit then by an integral bound."""
+    first = n_max + 1 if n_max % 2 == 0 else n_max + 2
+    M = _tail_block_end(p, n_max, first)
+    total = 0.0
+    if M >= first:
+        n = np.arange(first, M + 1, 2, dtype=float)
+        total += float(np.sum(_tail_terms(p, n)))
+    return total + _tail_remainder(p, M)
 
 
 def modes_for_tolerance(p: ShellParameters, tol: float, n_cap: int = 400_001) -> int:
@@ -577,13 +606,45 @@ def modes_for_tolerance(p: ShellParameters, tol: float, n_cap: int = 400_001) ->
         lo, hi = hi, 2 * hi + 1
         if hi > n_cap:
             return n_cap
+    # bisection on a fast evaluation of the same bound (the explicit block from suffix
+    # sums of one array of terms), then the exact bound decides the last step, so the
+    # answer is the smallest odd n_max > lo whose rigorous bound is <= tol
+    try:
+        fast = _TailTable(p, lo, hi)
+    except ValueError:  # over-damped modes above lo: the exact bound, mode by mode
+        def fast(m):
+            return _tail_sum(p, m)
     while hi - lo > 2:
         mid = ((lo + hi) // 2) | 1
-        if F * _tail_sum(p, mid) > tol:
+        if F * fast(mid) > tol:
             lo = mid
         else:
             hi = mid
+    while hi > 3 and F * _tail_sum(p, hi - 2) <= tol:
+        hi -= 2
+    while F * _tail_sum(p, hi) > tol:
+        hi += 2
     return hi
+
+
+class _TailTable:
+    """:func:`_tail_sum` for every n_lo < n_max <= n_top from one array of per-mode terms."""
+
+    def __init__(self, p: ShellParameters, n_lo: int, n_top: int):
+        self.p = p
+        self.n0 = n_lo + 1 if n_lo % 2 == 0 else n_lo + 2  # first odd mode above n_lo
+        M = _tail_block_end(p, n_top, n_top + 1 if n_top % 2 == 0 else n_top + 2)
+        n = np.arange(self.n0, M + 1, 2, dtype=float)
+        self.suffix = np.concatenate((np.cumsum(_tail_terms(p, n)[::-1])[::-1], [0.0]))
+
+    def __call__(self, n_max: int) -> float:
+        first = n_max + 1 if n_max % 2 == 0 else n_max + 2
+        M = _tail_block_end(self.p, n_max, first)
+        total = 0.0
+        if M >= first:
+            i0 = (first - self.n0) // 2
+            total = float(self.suffix[i0] - self.suffix[(M - self.n0) // 2 + 1])
+        return total + _tail_remainder(self.p, M)
 
 
 def reaction_force(T, beta, tau, H, sign=-1, n_max: int = 2001):

@@ -54,6 +54,11 @@ from .modal import ModalSeries, ShellParameters, _tail_sum, modes_for_tolerance
 
 __all__ = ["march", "step_table", "step_sizes", "solve_column", "column_modes", "ColumnResult"]
 
+#: floating-point licences of the small scalar kernels: contraction (FMA), reassociation,
+#: reciprocals, no signed zeros; not 'nnan'/'ninf' (inf widths are meaningful) nor 'afn'.
+#: Their rounding differences are far inside the 0.999 safety factor on every width.
+_FM = {"nsz", "arcp", "contract", "reassoc"}
+
 #: number of tabulated step levels below h_max (ratio 2^(1/LEVEL_SPLIT) between levels)
 LEVEL_SPLIT = 4
 N_LEVELS = 48 * LEVEL_SPLIT
@@ -193,7 +198,7 @@ def _commit(wr, wi, rr, ri, om, H, cut, ylo, yplo):
     return y, -0.5 * H * y - yo
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _level_at_most(hj, w):
     """Index of the largest tabulated step <= w (the smallest step if none)."""
     n = hj.shape[0]
@@ -209,7 +214,7 @@ def _level_at_most(hj, w):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _level_at_least(hj, w):
     """Index of the smallest tabulated step >= w (0 if w > hj[0])."""
     k = _level_at_most(hj, w)
@@ -218,7 +223,7 @@ def _level_at_least(hj, w):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM, error_model="numpy")
 def _quad_width(G, b1, M2):
     """Largest w with G + b1 x - M2 x^2/2 > 0 on [0, w] (G > 0, M2 >= 0)."""
     if M2 <= 0.0:
@@ -229,7 +234,7 @@ def _quad_width(G, b1, M2):
     return 2.0 * G / (disc - b1)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM, error_model="numpy")
 def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
                  ahigh, lhigh, m2low):
     """Certified clearing width from the current point (module docstring, split bounds).
@@ -242,6 +247,7 @@ def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
     largest x for which some bound stays above lam (0 if none)."""
     best = 0.0
     fK = abs(Kp) * f
+    G2 = ya - eps - lam
     for k in range(ylo.shape[0]):
         M2 = fK * inv_tau * inv_tau + ea * m2low[k]
         yl = Kp * f + ylo[k]
@@ -251,7 +257,7 @@ def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
             w = _quad_width(G, ypl, M2)
             if w > best:
                 best = w
-        G = ya - eps - lam
+        G = G2
         if G > 0.0:
             w = _quad_width(G, ypl - ea * lhigh[k], M2)
             if w > best:
@@ -259,7 +265,7 @@ def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=_FM, error_model="numpy")
 def _two_point_clears(ya, yb, fa, fb, ea, Kp, inv_tau, eps, lam, ylo_a, ylo_b,
                       ahigh, lhigh, m2low, w):
     """True if some split bound clears [a, a + w] from the values at both ends:
@@ -274,7 +280,7 @@ def _two_point_clears(ya, yb, fa, fb, ea, Kp, inv_tau, eps, lam, ylo_a, ylo_b,
     return False
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def march(
     t, f, wr, wi, om, Eq, s, hj, RR, RI, have, rfac, Kp, tau, cut, ahigh, lhigh, m2low, H,
     eps, Wv, lam, j, t_end, t_rtol,
@@ -638,8 +644,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             n_modes = -_retry_modes
         p1 = ShellParameters(1.0, tau, H, sign)
         series = ModalSeries(p1, n_modes)
-        eps = _tail_sum(p1, n_modes) if policy == "converged" else 0.0
         trunc = _tail_sum(p1, n_modes)
+        eps = trunc if policy == "converged" else 0.0
         F0 = 6.0 * sign + 5.0 / (8.0 * beta)
         E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
         zero = F0 == 0
