@@ -184,7 +184,7 @@ def test_column_retry_settles_a_near_graze_in_the_kernel(monkeypatch):
 
     monkeypatch.setattr(sk, "jump", no_jump)
     with pytest.raises(RuntimeError):
-        solve_column(tau, 0.1, betas, _retry_modes=1)  # without the retry: fallback
+        solve_column(tau, 0.1, betas, _retry=())  # without the retry: fallback
     k = int(np.flatnonzero(betas == calls[0][0])[0])
     c = solve_column(tau, 0.1, betas)  # with it: no call to jump()
     assert c.certified.all() and not c.fallback.any() and c.jumped[k]

@@ -69,8 +69,9 @@ ST_UNCERTAIN = 2
 #: evaluations the march may spend on one threshold (tiny steps past a shallow dip)
 #: before it hands the point to jump()
 GRAZE_EVALS = 20_000
-#: near-grazing points of a column are retried in the kernel with this many times the modes
-RETRY_MODE_FACTOR = 4
+#: near-grazing points of a column are retried in the kernel with these many times the
+#: modes, in turn (jump() gets what the last retry cannot settle)
+RETRY_MODE_FACTORS = (4, 16)
 #: largest tabulated step (the split bounds make the release term harmless)
 H_MAX = 1.0 / math.pi**2
 
@@ -594,7 +595,8 @@ def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float) -> t
 
 def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                  t_rtol: float = 1e-6, max_evals: int = 400_000,
-                 _retry_modes: int = RETRY_MODE_FACTOR) -> ColumnResult:
+                 _retry: tuple = RETRY_MODE_FACTORS, _modes_override: int = 0,
+                 _finish: bool = True) -> ColumnResult:
     """Jump or not, T_jump, efficiency and margin for every beta at one (tau, H).
 
     Beyond the paper.  Implements the criterion of SI eq:R (first zero of R) for all
@@ -640,8 +642,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         n_modes, trunc = 0, math.inf
     else:
         n_modes, policy = column_modes(tau, H, beta, sign, modes, rtol)
-        if _retry_modes < 0:  # a retry of near-grazing points with more modes
-            n_modes = -_retry_modes
+        if _modes_override > 0:  # a retry of near-grazing points with more modes
+            n_modes = _modes_override
         p1 = ShellParameters(1.0, tau, H, sign)
         series = ModalSeries(p1, n_modes)
         trunc = _tail_sum(p1, n_modes)
@@ -739,19 +741,23 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             margin[i] = np.abs(F0[i]) * (q[rest] + msmp[rest])
             fallback[idx[(st == ST_ROOT) & ~certified[idx]]] = True
     redo = np.flatnonzero(fallback)
-    if redo.size and _retry_modes > 1 and not (tau == 0 or over) and policy == "converged":
+    retry = _retry if not (tau == 0 or over) and policy == "converged" else ()
+    for factor in retry:
+        if not redo.size:
+            break
         # near-grazing points: retry in the kernel with more modes (smaller truncation
         # bound eps, so a dip within the old +-eps band of a threshold can be decided);
-        # the retry hands what it still cannot settle to jump()
+        # what the last retry still cannot settle goes to jump()
         sub = solve_column(tau, H, beta[redo], sign, modes, rtol=rtol, t_rtol=t_rtol,
-                           max_evals=max_evals, _retry_modes=-_retry_modes * n_modes)
+                           max_evals=max_evals, _retry=(), _modes_override=factor * n_modes,
+                           _finish=False)
         jumped[redo], t_jump[redo], t_err[redo] = sub.jumped, sub.t_jump, sub.t_jump_error
         eff[redo], margin[redo], certified[redo] = (sub.efficiency_percent, sub.margin,
                                                     sub.certified)
         fallback[redo] = sub.fallback
         n_evals += sub.n_evaluations
         redo = redo[sub.fallback]
-    for i in redo:
+    for i in redo if _finish else ():
         r = jump(float(beta[i]), tau, H, sign, modes, rtol=rtol)
         jumped[i], t_jump[i], t_err[i] = r.jumped, r.t_jump, r.t_jump_error
         eff[i], margin[i], certified[i] = r.efficiency_percent, r.margin, r.certified
