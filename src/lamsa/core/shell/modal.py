@@ -213,6 +213,7 @@ class ModalSeries:
         self._iu = np.flatnonzero(under)
         self._lip_consts = None
         self._tail_cache = None
+        self._transient_sums = None
         # quasi-static (particular) part summed over ALL modes, as the paper's closed-form
         # y-term does: S = f K_c + sum_{n <= N} c_n hom_n, V = F0 (f' W_c + sum w_n hom_n')
         self._Kc, self._Wc = _quasi_static_sums(p, n[-1], self._c[under], self._a[under],
@@ -403,10 +404,14 @@ class ModalSeries:
         f = math.exp(-T / p.tau) if p.tau > 0 else 0.0
         if p.tau == 0:
             return math.inf
-        iu, a, b, w, c, sw = self._under_amplitudes()
+        if self._transient_sums is None:  # they do not depend on T
+            iu, a, b, w, c, sw = self._under_amplitudes()
+            self._transient_sums = (float(np.sum(np.abs(c * a))),
+                                    float(np.sum(np.abs(c) * (np.abs(a) + np.abs(b) / w))))
+        s_f, s_h = self._transient_sums
         damp = math.exp(-0.5 * p.H * T)
-        total = f * (0.5 + float(np.sum(np.abs(c * a))))
-        total += damp * float(np.sum(np.abs(c) * (np.abs(a) + np.abs(b) / w)))
+        total = f * (0.5 + s_f)
+        total += damp * s_h
         for mode in self._over:
             total += abs(self._c[mode.index]) * self._over_sup(mode, T)
         return abs(p.F0) * (total + self._tail())
@@ -592,8 +597,13 @@ def _tail_sum(p: ShellParameters, n_max: int) -> float:
     return total + _tail_remainder(p, M)
 
 
-def modes_for_tolerance(p: ShellParameters, tol: float, n_cap: int = 400_001) -> int:
-    """Smallest (odd) n_max whose rigorous tail bound on R is <= ``tol`` (tau > 0)."""
+def modes_for_tolerance(p: ShellParameters, tol: float, n_cap: int = 400_001,
+                        exact: bool = True) -> int:
+    """Smallest (odd) n_max whose rigorous tail bound on R is <= ``tol`` (tau > 0).
+
+    ``exact=False`` skips the last two checks with :func:`_tail_sum` and trusts the
+    fast evaluation of the same bound (it differs by rounding only, so the answer is
+    the same but for a tie within rounding; the column solver uses it)."""
     if p.tau == 0:
         raise ValueError("tau = 0: the modal series of R converges only conditionally")
     F = abs(p.F0)
@@ -620,6 +630,8 @@ def modes_for_tolerance(p: ShellParameters, tol: float, n_cap: int = 400_001) ->
             lo = mid
         else:
             hi = mid
+    if not exact:
+        return hi
     while hi > 3 and F * _tail_sum(p, hi - 2) <= tol:
         hi -= 2
     while F * _tail_sum(p, hi) > tol:

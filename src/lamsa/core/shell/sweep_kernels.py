@@ -577,6 +577,99 @@ class ColumnResult:
     n_evaluations: int
 
 
+@njit(cache=True, error_model="numpy")
+def _tail_block_end_nb(tau, H, n_max, first):
+    """:func:`lamsa.core.shell.modal._tail_block_end` (compiled)."""
+    q = abs(1.0 - H * tau)
+    n1 = math.sqrt(math.sqrt(2.0 * q) / tau) / math.pi if q > 0 else 0.0
+    n_cond = max(n1, math.sqrt(H / math.sqrt(2.0)) / math.pi)
+    M = int(max(max(first + 2.0, 4.0 * n_max), math.ceil(n_cond) + 2.0))
+    M = min(M, first + 2_000_000)
+    if M % 2 == 0:
+        M += 1
+    return M
+
+
+@njit(cache=True, error_model="numpy")
+def _tail_term_nb(tau, H, n):
+    """One term of :func:`lamsa.core.shell.modal._tail_terms`; NaN for an over-damped mode."""
+    q = abs(1.0 - H * tau)
+    lam = (n * math.pi) ** 4
+    w2 = lam - 0.25 * H * H
+    D = 1.0 - H * tau + lam * tau * tau
+    if w2 <= 0.0 or D <= 0.0:
+        return math.nan
+    a = q / D
+    b = lam * tau / D + 0.5 * H * a
+    return 2.0 / (n * math.pi) * (2.0 * a + b / math.sqrt(w2))
+
+
+@njit(cache=True, error_model="numpy")
+def _tail_remainder_nb(tau, H, M):
+    """:func:`lamsa.core.shell.modal._tail_remainder` (compiled)."""
+    q = abs(1.0 - H * tau)
+    pi = math.pi
+    C5 = (2 / pi) * (4 * q / (pi**4 * tau**2))
+    C3 = (2 / pi) * (2 / tau) * math.sqrt(2.0) / pi**2
+    C7 = (2 / pi) * (H * q / (pi**4 * tau**2)) * math.sqrt(2.0) / pi**2
+    Mf = float(M)
+    return C3 / (4 * Mf**2) + C5 / (8 * Mf**4) + C7 / (12 * Mf**6)
+
+
+@njit(cache=True, error_model="numpy")
+def _tail_sum_nb(tau, H, n_max):
+    """:func:`lamsa.core.shell.modal._tail_sum` (compiled, the same rigorous bound)."""
+    first = n_max + 1 if n_max % 2 == 0 else n_max + 2
+    M = _tail_block_end_nb(tau, H, n_max, first)
+    total = 0.0
+    for n in range(first, M + 1, 2):
+        total += _tail_term_nb(tau, H, float(n))
+    return total + _tail_remainder_nb(tau, H, M)
+
+
+@njit(cache=True, error_model="numpy")
+def _modes_nb(tau, H, tol, n_cap):
+    """:func:`lamsa.core.shell.modal.modes_for_tolerance` for a bound ``tol`` on the tail of
+    S (compiled; the bisection reads the explicit blocks from suffix sums of one array
+    of terms).  Returns -1 if an over-damped mode lies in the tail (the caller then
+    uses the Python version)."""
+    guess = int(math.sqrt(1.0 / (2 * math.pi**3 * tau * tol))) | 1
+    lo = 1
+    hi = max(3, guess)
+    while True:
+        v = _tail_sum_nb(tau, H, hi)
+        if math.isnan(v):
+            return -1
+        if v <= tol:
+            break
+        lo = hi
+        hi = 2 * hi + 1
+        if hi > n_cap:
+            return n_cap
+    n0 = lo + 2 if lo % 2 == 1 else lo + 1  # first odd mode above lo
+    first_hi = hi + 2 if hi % 2 == 1 else hi + 1
+    Mtop = _tail_block_end_nb(tau, H, hi, first_hi)
+    m = (Mtop - n0) // 2 + 1
+    suffix = np.zeros(m + 1)
+    for i in range(m - 1, -1, -1):
+        v = _tail_term_nb(tau, H, float(n0 + 2 * i))
+        if math.isnan(v):
+            return -1
+        suffix[i] = suffix[i + 1] + v
+    while hi - lo > 2:
+        mid = ((lo + hi) // 2) | 1
+        first = mid + 2 if mid % 2 == 1 else mid + 1
+        M = _tail_block_end_nb(tau, H, mid, first)
+        tot = 0.0
+        if M >= first:
+            tot = suffix[(first - n0) // 2] - suffix[(M - n0) // 2 + 1]
+        if tot + _tail_remainder_nb(tau, H, M) > tol:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
 def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float) -> tuple[int, str]:
     """One mode count for the whole column: the largest that any beta of it needs."""
     beta = np.asarray(beta, dtype=float)
@@ -588,8 +681,11 @@ def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float) -> t
         k = int(np.argmin(tol_S))
         if not np.isfinite(tol_S[k]):
             return 1, "converged"
+        n = _modes_nb(tau, H, float(tol_S[k]), 400_001) if tau > 0 else -1
+        if n > 0:
+            return int(n), "converged"
         p = ShellParameters(float(beta[k]), tau, H, sign)
-        return modes_for_tolerance(p, tol_S[k] * abs(p.F0)), "converged"
+        return modes_for_tolerance(p, tol_S[k] * abs(p.F0), exact=False), "converged"
     return resolve_modes(ShellParameters(float(beta.flat[0]), tau, H, sign), modes, rtol)
 
 
@@ -646,7 +742,9 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             n_modes = _modes_override
         p1 = ShellParameters(1.0, tau, H, sign)
         series = ModalSeries(p1, n_modes)
-        trunc = _tail_sum(p1, n_modes)
+        trunc = _tail_sum_nb(tau, H, n_modes)
+        if not math.isfinite(trunc):
+            trunc = _tail_sum(p1, n_modes)
         eps = trunc if policy == "converged" else 0.0
         F0 = 6.0 * sign + 5.0 / (8.0 * beta)
         E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
@@ -660,6 +758,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         rfac = np.exp(-hj / tau)
         Kp_qp, d1, d0 = series.periodic_split()
         m0 = None  # computed when a no-jump certificate is first needed
+        fam = bounds = None
         P = 2.0 / math.pi
         for sigma, sel in ((1.0, F0 < 0), (-1.0, F0 > 0)):
             idx = np.flatnonzero(sel)
@@ -669,8 +768,13 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             order = np.argsort(q, kind="stable")  # ascending q = descending lambda
             idx, q = idx[order], q[order]
             lam = np.ascontiguousarray(-q)
-            A, Eq, s, Kp, Wv = _family_arrays(series, sigma)
-            cut, ahigh, lhigh, m2low = _split_bounds(A, s)
+            if fam is None:  # the two families differ by the sign only
+                fam = _family_arrays(series, 1.0)
+                bounds = _split_bounds(fam[0], fam[2])
+            A, Eq, s, Kp, Wv = fam
+            if sigma < 0:
+                A, Eq, Kp = -A, -Eq, -Kp
+            cut, ahigh, lhigh, m2low = bounds
             J = lam.size
             st = np.zeros(J, np.int64)
             tr = np.full(J, np.nan)
