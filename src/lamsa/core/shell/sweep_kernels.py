@@ -14,8 +14,9 @@ written as z_n(T) = exp((-H/2 + i omega_n) T),
     S'(T) = -K' f(T)/tau + Re sum_n A_n (-H/2 + i omega_n) z_n(T),
     K'    = 1/2 - sum_n c_n a_n,  f(T) = exp(-T/tau),
 
-and the march advances the state z by dyadic steps h_max 2^-j whose factors
-rho_j,n = exp((-H/2 + i omega_n) h_max 2^-j) are tabulated once per column: an
+and the march carries the weighted state w_n = A_n z_n (sigma folded into A and K'),
+advanced by steps h_j = h_max 2^(-j/4) whose factors rho_j,n = exp((-H/2 + i omega_n)
+h_j) depend on H only (one lazily filled table per H and thread serves every tau): an
 evaluation costs one complex multiply-add per mode and no trigonometric call.
 
 Certificate (shifted by the rigorous truncation bound eps of |S - S_N|): every
@@ -35,8 +36,8 @@ with one global Lipschitz constant.  A crossing is proven where Y + eps <= lambd
 by a probe just past the Newton prediction of the root; the bracket [a, b] (a
 cleared, crossing proven at b) shrinks until b - a <= t_tol, and the first root
 of the full series lies in (a, b].  A point that can neither be cleared nor shown
-to cross is a near-graze: the beta is flagged uncertain (the caller re-solves it
-with :func:`lamsa.core.shell.jump.jump`).
+to cross is a near-graze: the beta is flagged uncertain (the caller retries it with
+4x, then 16x the modes, and re-solves what is left with :func:`lamsa.core.shell.jump.jump`).
 """
 
 from __future__ import annotations
@@ -163,20 +164,6 @@ def _probe(wr, wi, rr, ri, nm):
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def _probe_split(wr, wi, rr, ri, cut, ylo):
-    """:func:`_probe` with the prefix sums over the first cut[k] modes in ylo[k]."""
-    y = 0.0
-    start = uint64(0)  # unsigned: no negative-index wraparound, so the loop vectorises
-    for k in range(cut.shape[0]):
-        stop = uint64(cut[k])
-        for n in range(start, stop):
-            y += wr[n] * rr[n] - wi[n] * ri[n]
-        ylo[k] = y
-        start = stop
-    return y
-
-
-@njit(cache=True, nogil=True, fastmath=True)
 def _commit(wr, wi, rr, ri, om, H, cut, ylo, yplo):
     """Advance the state in place, w <- w rho, and return (Re sum w, Re sum s w) with the
     prefix sums over the first cut[k] modes in ylo[k], yplo[k] (the 'low' parts of the
@@ -266,21 +253,6 @@ def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
     return best
 
 
-@njit(cache=True, fastmath=_FM, error_model="numpy")
-def _two_point_clears(ya, yb, fa, fb, ea, Kp, inv_tau, eps, lam, ylo_a, ylo_b,
-                      ahigh, lhigh, m2low, w):
-    """True if some split bound clears [a, a + w] from the values at both ends:
-    Y >= min(Y_lo(a), Y_lo(b)) - M2_lo w^2/8 + max(-A_hi, (Y_hi(a) + Y_hi(b) - L_hi w)/2) - eps."""
-    for k in range(ylo_a.shape[0]):
-        la = Kp * fa + ylo_a[k]
-        lb = Kp * fb + ylo_b[k]
-        M2 = abs(Kp) * fa * inv_tau * inv_tau + ea * m2low[k]
-        hi = max(-ea * ahigh[k], 0.5 * ((ya - la) + (yb - lb) - ea * lhigh[k] * w))
-        if min(la, lb) - M2 * w * w / 8.0 + hi - eps > lam:
-            return True
-    return False
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
 def march(
     t, f, wr, wi, om, Eq, s, hj, RR, RI, have, rfac, Kp, tau, cut, ahigh, lhigh, m2low, H,
@@ -313,7 +285,6 @@ def march(
     nk = cut.shape[0]
     ylo = np.empty(nk)
     yplo = np.empty(nk)
-    ylo_t = np.empty(nk)
     inv_tau = 1.0 / tau if tau > 0 else 0.0
     # sums at the current state (a zero step: rho = 1)
     one_r = np.ones(nm)
@@ -401,30 +372,6 @@ def march(
                     break
                 graze = True
                 break
-            if n_evals - ev0 > 30 and hj[lev] < 1e-4 * max(t, 1e-3):
-                # small certified steps (near a shallow dip): try longer steps cleared by
-                # the two-point split bound (values at both ends)
-                crossed = False
-                for dl in (4 * LEVEL_SPLIT, 2 * LEVEL_SPLIT):  # 16x, 4x
-                    lt = lev - dl
-                    if lt < 0 or t + hj[lt] >= b:
-                        continue
-                    _ensure_level(RR, RI, have, om, H, hj, lt)
-                    y1 = _probe_split(wr, wi, RR[lt], RI[lt], cut, ylo_t)
-                    n_evals += 1
-                    fb = f * rfac[lt]
-                    yw = Kp * fb + y1
-                    if yw + eps <= lamj:
-                        b = t + hj[lt]
-                        yb = yw
-                        crossed = True
-                        break
-                    if _two_point_clears(ya, yw, f, fb, ea, Kp, inv_tau, eps, lamj,
-                                         ylo, ylo_t, ahigh, lhigh, m2low, hj[lt]):
-                        lev = lt
-                        break
-                if crossed:
-                    continue
             w = hj[lev]
             _ensure_level(RR, RI, have, om, H, hj, lev)
             y1, yp1 = _commit(wr, wi, RR[lev], RI[lev], om, H, cut, ylo, yplo)
