@@ -62,6 +62,27 @@ def test_column_matches_jump_fixed_points(tau, H):
     assert n == betas.size  # every point certified by both
 
 
+@pytest.mark.parametrize("tau,H", [(2.097, 0.1), (0.4573, 0.1), (0.754, 0.0), (1.5, 1.0)])
+def test_column_paper_truncation_is_the_series_of_jump(tau, H):
+    # with modes='paper' there is no truncation allowance (eps = 0): the column must solve
+    # exactly the series jump() solves, whose quasi-static part runs over all modes
+    # (a column summing it over the first n_modes only moved T_jump by ~1e-5 here)
+    betas = np.array([0.5, 1.0, 2.677, 4.575, 8.392, 8.818])
+    c = solve_column(tau, H, betas, modes="paper")
+    for i, b in enumerate(betas):
+        r = jump(float(b), tau, H, modes="paper")
+        assert c.jumped[i] == r.jumped
+        if r.jumped:
+            # jump()'s error bar holds the (large) truncation error of the paper's mode
+            # count; its T_jump is the root of the truncated series polished to ~1e-14, which
+            # the column's bracket (eps = 0: the truncated series itself) must contain
+            assert abs(c.t_jump[i] - r.t_jump) <= c.t_jump_error[i] + 1e-12
+            # same V: the efficiencies agree to the effect of the bracket, 2 |V'/V| dt
+            slope = _velocity_slope(b, tau, H, r.t_jump)
+            tol = 2 * slope * c.t_jump_error[i] * r.efficiency_percent
+            assert abs(c.efficiency_percent[i] - r.efficiency_percent) <= tol + 1e-9
+
+
 def _random_points(n_tau, n_beta, seed):
     rng = np.random.default_rng(seed)
     out = []

@@ -12,7 +12,7 @@ written as z_n(T) = exp((-H/2 + i omega_n) T),
 
     S(T)  = K' f(T) + Re sum_n A_n z_n(T),      A_n = c_n (a_n - i b_n/omega_n),
     S'(T) = -K' f(T)/tau + Re sum_n A_n (-H/2 + i omega_n) z_n(T),
-    K'    = 1/2 - sum_n c_n a_n,  f(T) = exp(-T/tau),
+    K'    = 1/2 - sum_{all n} c_n a_n,  f(T) = exp(-T/tau),
 
 and the march carries the weighted state w_n = A_n z_n (sigma folded into A and K'),
 advanced by steps h_j = h_max 2^(-j/4) whose factors rho_j,n = exp((-H/2 + i omega_n)
@@ -421,19 +421,21 @@ def march(
 # ----------------------------------------------------------------------------- driver
 def _family_arrays(series, sigma):
     """Y = sigma S = K' f + Re sum A_n z_n with the sign folded in (A = sigma c (a - i b/omega),
-    K' = sigma (1/2 - sum c a)), the exponents s, and V/F0 = f' Wv + Re sum Eq_n A_n z_n."""
+    K' = sigma (1/2 - sum_{all n} c a)), the exponents s, and V/F0 = f' Wv + Re sum Eq_n A_n z_n."""
     iu = series._iu
     a, b, w, c = series._a[iu], series._b[iu], series._w[iu], series._c[iu]
     H, tau = series.params.H, series.params.tau
     s = -0.5 * H + 1j * w
     A = sigma * (c * (a - 1j * b / w))
-    Kp = sigma * (0.5 - float(np.sum(c * a)))
+    # the quasi-static part summed over all modes, as ModalSeries (and the printed
+    # eq:R) does: only the oscillation is truncated, so S here is the series' S exactly
+    Kp = sigma * series._Kc
     # V/F0 = f' (sum w_n - sum w_n a_n) + Re sum E_n z_n (modal.com_velocity); the
     # weights w_n = 4 sin(n pi/2)/(n pi lambda_n) fall like n^-5: 101 odd modes suffice
     nv = min(iu.size, 101)
     wn = (4.0 * series._sin / (series.n * math.pi * series._lam))[iu][:nv]
     E = wn * ((b[:nv] - 0.5 * H * a[:nv]) + 1j * (a[:nv] * w[:nv] ** 2 + 0.5 * H * b[:nv]) / w[:nv])
-    Wv = float(np.sum(wn) - np.sum(wn * a[:nv])) if tau > 0 else 0.0
+    Wv = series._Wc if tau > 0 else 0.0
     # the march carries w_n = A_n z_n; A_n != 0 since b_n = lambda_n tau/D_n + H a_n/2 > 0
     Eq = E / A[:nv]
     return np.ascontiguousarray(A), np.ascontiguousarray(Eq), np.ascontiguousarray(s), Kp, Wv
