@@ -132,7 +132,7 @@ def compare_chebpy(beta, tau, ds, per_point):
     pts = [(int(rng.integers(N)), int(rng.integers(N))) for _ in range(12)]
     # converged modes: a few points only (a non-converging construction takes seconds)
     t_c, dis, unres = 0.0, 0, 0
-    for i, k in pts[:3]:
+    for i, k in pts[:2]:
         b, t = float(beta[i]), float(tau[k])
         nm, _ = column_modes(t, H, [b], -1, "converged", 1e-6)
         s = ModalSeries(ShellParameters(b, t, H), nm)
@@ -144,9 +144,9 @@ def compare_chebpy(beta, tau, ds, per_point):
         if bool(ref.jumped) != np.isfinite(tj) or (np.isfinite(tj) and abs(tj - float(ref.t_jump))
                                                    > float(ref.t_jump_error) + 1e-9):
             dis += 1
-    per_c = t_c / 3
+    per_c = t_c / 2
     print(f"  (b) chebpy, converged modes: {per_c * 1e3:.0f} ms/point -> ratio {per_c / per_point:.0f}x; "
-          f"disagrees on {dis}/3; constructor not converged on {unres}/3 (R with hundreds of "
+          f"disagrees on {dis}/2; constructor not converged on {unres}/2 (R with hundreds of "
           f"modes, frequencies up to (n pi)^2, needs more than its 65537 points)")
     # the paper's way: truncation ceil(sqrt(2/(pi tau))), against our sweep with modes='paper'
     b_p = np.array([beta[i] for i, _ in pts])

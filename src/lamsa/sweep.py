@@ -69,10 +69,7 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
         return solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol, t_rtol=t_rtol)
 
     if threads > 1 and nt > 1:
-        from concurrent.futures import ThreadPoolExecutor
-
-        with ThreadPoolExecutor(max_workers=min(threads, nt)) as pool:
-            cols = list(pool.map(one, taus))
+        cols = list(_thread_pool(threads).map(one, taus))
     else:
         cols = [one(tau) for tau in taus]
     for k, c in enumerate(cols):
@@ -87,6 +84,21 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
     w1 = math.sqrt(max(math.pi**4 - 0.25 * float(H) ** 2, 0.0))
     out["t_jump_over_T1"] = out["t_jump"] * w1 / (2 * math.pi) if w1 > 0 else out["t_jump"] * np.nan
     return out
+
+
+_POOLS: dict = {}
+
+
+def _thread_pool(threads: int):
+    """A process-wide pool with ``threads`` workers, reused by every chunk: its threads keep
+    their step tables (sweep_kernels.step_table is per thread) from chunk to chunk."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = _POOLS.get(threads)
+    if pool is None:
+        pool = _POOLS[threads] = ThreadPoolExecutor(max_workers=threads,
+                                                    thread_name_prefix="lamsa-sweep")
+    return pool
 
 
 def _skeleton(beta, tau, damping, attrs) -> xr.Dataset:

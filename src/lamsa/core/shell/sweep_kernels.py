@@ -694,6 +694,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         trunc = _tail_sum_nb(tau, H, n_modes)
         if not math.isfinite(trunc):
             trunc = _tail_sum(p1, n_modes)
+        series._tail_cache = trunc  # the same bound (used by series.transient_bound)
         eps = trunc if policy == "converged" else 0.0
         F0 = 6.0 * sign + 5.0 / (8.0 * beta)
         E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
