@@ -152,15 +152,27 @@ def _velocity(wr, wi, Eq, s, delta, fval, tau, Wv):
 
 
 @njit(cache=True, nogil=True, fastmath=True)
-def _probe(wr, wi, rr, ri, nm):
-    """Re sum w_n rho_n: the modal part of Y one tabulated step ahead (state unchanged).
+def _probe_cross(wr, wi, rr, ri, cut, ahigh, ea, base, thr):
+    """Is Y <= thr one tabulated step ahead?  (state unchanged)
 
-    Only the real part is formed: two multiplies per mode, no stores, so the loop runs
-    at the memory bandwidth of four streams."""
+    Y = base + Re sum w_n rho_n is summed from the low modes up, split by split; after
+    the modes n < cut[k] the rest is within +-e^{-Ha/2} sum_{n >= cut[k]} |A_n| (|w_n|
+    only decreases), so the answer is often proven before the high modes are read.
+    Returns (proven Y <= thr, the partial value of Y)."""
     y = 0.0
-    for n in range(nm):
-        y += wr[n] * rr[n] - wi[n] * ri[n]
-    return y
+    start = uint64(0)
+    for k in range(cut.shape[0]):
+        stop = uint64(cut[k])
+        for n in range(start, stop):
+            y += wr[n] * rr[n] - wi[n] * ri[n]
+        v = base + y
+        r = ea * ahigh[k]
+        if v + r <= thr:
+            return True, v
+        if v - r > thr:
+            return False, v
+        start = stop
+    return False, base + y
 
 
 @njit(cache=True, nogil=True, fastmath=True)
@@ -326,10 +338,10 @@ def march(
                 lx = _level_at_least(hj, dx)
                 if hj[lx] >= dx and t + hj[lx] < b and hj[lx] < 4.0 * max(wc, t_tol):
                     _ensure_level(RR, RI, have, om, H, hj, lx)
-                    y1 = _probe(wr, wi, RR[lx], RI[lx], nm)
+                    crossed, yw = _probe_cross(wr, wi, RR[lx], RI[lx], cut, ahigh, ea,
+                                               Kp * f * rfac[lx], lamj - eps)
                     n_evals += 1
-                    yw = Kp * f * rfac[lx] + y1
-                    if yw + eps <= lamj:
+                    if crossed:
                         b = t + hj[lx]
                         yb = yw
                         continue
@@ -342,10 +354,10 @@ def march(
                     lp = _level_at_most(hj, 0.5 * (b - t))
                     while hj[lp] >= 0.25 * t_tol and t + hj[lp] < b:
                         _ensure_level(RR, RI, have, om, H, hj, lp)
-                        y1 = _probe(wr, wi, RR[lp], RI[lp], nm)
+                        crossed, yw = _probe_cross(wr, wi, RR[lp], RI[lp], cut, ahigh, ea,
+                                                   Kp * f * rfac[lp], lamj - eps)
                         n_evals += 1
-                        yw = Kp * f * rfac[lp] + y1
-                        if yw + eps <= lamj:
+                        if crossed:
                             b = t + hj[lp]
                             yb = yw
                             shrunk = True
@@ -361,10 +373,10 @@ def march(
                 while lp > 0 and hj[lp] < t_cap:
                     lp -= 1
                     _ensure_level(RR, RI, have, om, H, hj, lp)
-                    y1 = _probe(wr, wi, RR[lp], RI[lp], nm)
+                    crossed, yw = _probe_cross(wr, wi, RR[lp], RI[lp], cut, ahigh, ea,
+                                               Kp * f * rfac[lp], lamj - eps)
                     n_evals += 1
-                    yw = Kp * f * rfac[lp] + y1
-                    if yw + eps <= lamj:
+                    if crossed:
                         b = t + hj[lp]
                         yb = yw
                         break
