@@ -16,8 +16,9 @@ modes) on the same window and takes its first root; it is also run the way the p
 used Chebfun, on R truncated at n_modes = ceil(sqrt(2/(pi tau))) (SI "Phase diagram"),
 against our sweep with ``modes='paper'`` on the same points.
 
-Run: ``.venv/bin/python benchmarks/bench_phase.py [N]`` (N = 512 by default; ~2 min).
-Times on this shared 2-core machine vary by ~30 % from run to run.
+Run: ``.venv/bin/python benchmarks/bench_phase.py [N]`` (N = 512 by default; ~4 min, most
+of it in chebpy).  Times on this shared 2-core machine vary by 10-30 % from run to run;
+each slice is timed 3 times and the best is compared with the goal.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ SLICES = {
 }
 T_RTOL = 1e-6  # the sweep's target relative bracket of T_jump; the scan polishes to the same
 GOAL_S = 2.0
+REPEAT = 3
 
 
 def window(beta, tau):
@@ -70,14 +72,18 @@ def brentq_scan(beta, tau, t_window, n_modes):
 def time_slice(name):
     beta, tau, spacing = SLICES[name]
     sweep(beta[:4], tau[:: max(1, N // 4)], [H], progress=False)  # compile, warm the tables
-    t0 = time.perf_counter()
-    ds = sweep(beta, tau, [H], progress=False, t_rtol=T_RTOL)
-    wall = time.perf_counter() - t0
+    walls = []
+    for _ in range(REPEAT):  # the best of REPEAT runs (timeit's convention on a noisy machine)
+        t0 = time.perf_counter()
+        ds = sweep(beta, tau, [H], progress=False, t_rtol=T_RTOL)
+        walls.append(time.perf_counter() - t0)
+    wall = min(walls)
     per_point = wall / (N * N)
     verdict = "met" if wall < GOAL_S else "NOT met"
     print(f"[{name}] {N}x{N} slice at H = {H}, beta {beta[0]:g}..{beta[-1]:g}, tau "
           f"{tau[0]:g}..{tau[-1]:g} ({spacing}), converged modes ({int(ds['n_modes'].min())}.."
-          f"{int(ds['n_modes'].max())}): {wall:.2f} s ({per_point * 1e6:.2f} us/point); "
+          f"{int(ds['n_modes'].max())}): best of {REPEAT} {wall:.2f} s (median "
+          f"{float(np.median(walls)):.2f} s; {per_point * 1e6:.2f} us/point); "
           f"{wall / GOAL_S:.2f} of the 2 s goal ({verdict})")
     print(f"  fallback points re-solved by jump(): {int(ds['fallback'].sum())}, "
           f"uncertified: {int((~ds['certified']).sum())}")

@@ -538,7 +538,7 @@ class ColumnResult:
     n_evaluations: int
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _tail_block_end_nb(tau, H, n_max, first):
     """:func:`lamsa.core.shell.modal._tail_block_end` (compiled)."""
     q = abs(1.0 - H * tau)
@@ -551,7 +551,7 @@ def _tail_block_end_nb(tau, H, n_max, first):
     return M
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _tail_term_nb(tau, H, n):
     """One term of :func:`lamsa.core.shell.modal._tail_terms`; NaN for an over-damped mode."""
     q = abs(1.0 - H * tau)
@@ -565,7 +565,7 @@ def _tail_term_nb(tau, H, n):
     return 2.0 / (n * math.pi) * (2.0 * a + b / math.sqrt(w2))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _tail_remainder_nb(tau, H, M):
     """:func:`lamsa.core.shell.modal._tail_remainder` (compiled)."""
     q = abs(1.0 - H * tau)
@@ -577,7 +577,7 @@ def _tail_remainder_nb(tau, H, M):
     return C3 / (4 * Mf**2) + C5 / (8 * Mf**4) + C7 / (12 * Mf**6)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _tail_sum_nb(tau, H, n_max):
     """:func:`lamsa.core.shell.modal._tail_sum` (compiled, the same rigorous bound)."""
     first = n_max + 1 if n_max % 2 == 0 else n_max + 2
@@ -588,7 +588,7 @@ def _tail_sum_nb(tau, H, n_max):
     return total + _tail_remainder_nb(tau, H, M)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy")
 def _modes_nb(tau, H, tol, n_cap):
     """:func:`lamsa.core.shell.modal.modes_for_tolerance` for a bound ``tol`` on the tail of
     S (compiled; the bisection reads the explicit blocks from suffix sums of one array
