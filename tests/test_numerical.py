@@ -13,7 +13,7 @@ import math
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from lamsa.core.shell import numerical as nm
@@ -99,6 +99,8 @@ def test_initial_state_is_latched_shape_at_rest(sign):
 @settings(max_examples=6, deadline=None)
 @given(beta=st.floats(0.15, 30.0), tau=st.floats(1e-3, 3.0), H=st.floats(0.0, 10.0),
        sign=st.sampled_from([-1, 1]), T=st.floats(0.0, 0.2))
+# a damping this small once overflowed the block-length estimate 30/(decay h)
+@example(beta=1.0, tau=1.0, H=1.1125369292536007e-308, sign=-1, T=0.0)
 def test_symmetry_and_boundary_conditions(beta, tau, H, sign, T):
     """Z(X) = Z(1 - X); Z(0) = Z(1) = 0 exactly (essential); Z_X(1/2) = 0 (symmetry);
     Z_XX(0) = s is natural (weak), satisfied to discretisation accuracy."""

@@ -576,8 +576,8 @@ def _run(prop: _Propagator, t_end: float, h: float, kinks, *, stop_at_liftoff: b
         hb = dT[i]
         nb = 1
         lim = min(block, nT - 1 - i)
-        if decay > 0:
-            lim = max(1, min(lim, int(30.0 / (decay * hb))))
+        if decay * hb * lim > 30.0:  # (no division: a decay ~1e-308, H that small, overflows it)
+            lim = max(1, int(30.0 / (decay * hb)))
         while nb < lim and dT[i + nb] == hb:
             nb += 1
         t0s = Tg[i:i + nb]
