@@ -38,8 +38,10 @@ from lamsa.sweep import sweep
 H = 0.1
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 512
 SLICES = {
-    "paper": (np.linspace(0.1, 10.0, N), np.linspace(0.02, 8.0, N), "linear"),
-    "hard": (np.geomspace(0.1, 30.0, N), np.geomspace(1e-3, 3.0, N), "log"),
+    "paper": (np.linspace(0.1, 10.0, N), np.linspace(0.02, 8.0, N),
+              "linear; the goal's slice: the paper's Fig. 2A range"),
+    "hard": (np.geomspace(0.1, 30.0, N), np.geomspace(1e-3, 3.0, N),
+             "log; stress test beyond the paper's range, tau down to 1e-3"),
 }
 T_RTOL = 1e-6  # the sweep's target relative bracket of T_jump; the scan polishes to the same
 GOAL_S = 2.0
@@ -79,7 +81,7 @@ def time_slice(name):
         walls.append(time.perf_counter() - t0)
     wall = min(walls)
     per_point = wall / (N * N)
-    verdict = "met" if wall < GOAL_S else "NOT met"
+    verdict = "under the goal" if wall < GOAL_S else f"over the goal by {100 * (wall / GOAL_S - 1):.0f} %"
     print(f"[{name}] {N}x{N} slice at H = {H}, beta {beta[0]:g}..{beta[-1]:g}, tau "
           f"{tau[0]:g}..{tau[-1]:g} ({spacing}), converged modes ({int(ds['n_modes'].min())}.."
           f"{int(ds['n_modes'].max())}): best of {REPEAT} {wall:.2f} s (median "
