@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed-stamp
 OUT ?= figures-out
 
-.PHONY: demo test test-all lint format bench clean
+.PHONY: demo test test-all test-slow lint format bench clean
 
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
@@ -23,6 +23,9 @@ test: $(STAMP)
 
 test-all: $(STAMP)
 	$(PY) -m pytest -q
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -m slow -q
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
