@@ -33,6 +33,9 @@ def test_elastica_elliptic_text(capsys):
 def test_elastica_bad_input(capsys):
     assert main(["elastica", "--curvature", "-1"]) == 2
     assert "curvature" in capsys.readouterr().err
+    assert main(["elastica", "--curvature", "nan"]) == 2
+    err = capsys.readouterr().err
+    assert "finite" in err and "Traceback" not in err
     assert main(["elastica", "--curvature", "1", "--beta", "2", "--method", "elliptic"]) == 2
 
 

@@ -22,7 +22,8 @@ def run(args) -> int:
     from lamsa.core.elastica import latched_state
 
     if not (math.isfinite(args.curvature) and args.curvature > 0):
-        raise UserError(f"--curvature must be > 0 (allowed range: (0, inf)), got {args.curvature}")
+        raise UserError(f"--curvature must be a finite number > 0 (allowed range: (0, inf)), "
+                        f"got {args.curvature}")
     if not args.beta > 0:
         raise UserError(f"--beta must be > 0 (allowed range: (0, inf]), got {args.beta}")
     st = latched_state(args.curvature, args.beta, method=args.method)
