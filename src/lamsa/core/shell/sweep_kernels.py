@@ -175,6 +175,13 @@ def _probe_cross(wr, wi, rr, ri, cut, ahigh, ea, base, thr):
     return False, base + y
 
 
+@njit(cache=True, nogil=True)
+def _probe_level(wr, wi, RR, RI, have, om, H, hj, lev, cut, ahigh, ea, base, thr):
+    """:func:`_probe_cross` one step h_lev ahead (the table row filled on first use)."""
+    _ensure_level(RR, RI, have, om, H, hj, lev)
+    return _probe_cross(wr, wi, RR[lev], RI[lev], cut, ahigh, ea, base, thr)
+
+
 @njit(cache=True, nogil=True, fastmath=True)
 def _commit(wr, wi, rr, ri, om, H, cut, ylo, yplo):
     """Advance the state in place, w <- w rho, and return (Re sum w, Re sum s w) with the
@@ -337,9 +344,8 @@ def march(
                 dx = max(dx, wc) + 0.3 * t_tol
                 lx = _level_at_least(hj, dx)
                 if hj[lx] >= dx and t + hj[lx] < b and hj[lx] < 4.0 * max(wc, t_tol):
-                    _ensure_level(RR, RI, have, om, H, hj, lx)
-                    crossed, yw = _probe_cross(wr, wi, RR[lx], RI[lx], cut, ahigh, ea,
-                                               Kp * f * rfac[lx], lamj - eps)
+                    crossed, yw = _probe_level(wr, wi, RR, RI, have, om, H, hj, lx, cut, ahigh,
+                                               ea, Kp * f * rfac[lx], lamj - eps)
                     n_evals += 1
                     if crossed:
                         b = t + hj[lx]
@@ -353,9 +359,8 @@ def march(
                     shrunk = False
                     lp = _level_at_most(hj, 0.5 * (b - t))
                     while hj[lp] >= 0.25 * t_tol and t + hj[lp] < b:
-                        _ensure_level(RR, RI, have, om, H, hj, lp)
-                        crossed, yw = _probe_cross(wr, wi, RR[lp], RI[lp], cut, ahigh, ea,
-                                                   Kp * f * rfac[lp], lamj - eps)
+                        crossed, yw = _probe_level(wr, wi, RR, RI, have, om, H, hj, lp, cut, ahigh,
+                                                   ea, Kp * f * rfac[lp], lamj - eps)
                         n_evals += 1
                         if crossed:
                             b = t + hj[lp]
@@ -372,9 +377,8 @@ def march(
                 lp = _level_at_most(hj, 0.25 * t_tol)
                 while lp > 0 and hj[lp] < t_cap:
                     lp -= 1
-                    _ensure_level(RR, RI, have, om, H, hj, lp)
-                    crossed, yw = _probe_cross(wr, wi, RR[lp], RI[lp], cut, ahigh, ea,
-                                               Kp * f * rfac[lp], lamj - eps)
+                    crossed, yw = _probe_level(wr, wi, RR, RI, have, om, H, hj, lp, cut, ahigh,
+                                               ea, Kp * f * rfac[lp], lamj - eps)
                     n_evals += 1
                     if crossed:
                         b = t + hj[lp]
