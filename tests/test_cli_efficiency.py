@@ -60,3 +60,39 @@ def test_reproduce_writes_both_figures(tmp_path, capsys):
     assert rc == 0
     for name in ("fig4_efficiency.png", "si_pessimal.png"):
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+def _run_json(capsys, *argv):
+    assert main(["efficiency", *argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_fast_path_equals_jump_path(capsys):
+    # the default (column) path against the reference jump() path (--method jump): the
+    # same refined tau set, the same pessimal tau to 1e-4 (the issue's goal) and
+    # efficiencies within the certified bounds (tests/test_efficiency_columns.py checks
+    # them point by point; here 1e-3 relative: T_jump certified to ~1e-6 relative, far
+    # from a graze dE/dT T/E is O(10))
+    argv = ["--beta", "1,10", "--damping", "0.1", "--tau", "0.3:0.5:3"]
+    fast = _run_json(capsys, *argv)
+    old = _run_json(capsys, *argv, "--method", "jump")
+    assert len(fast) == len(old) == 2
+    for a, b in zip(fast, old):
+        assert set(a) == KEYS and a["beta"] == b["beta"] and a["damping"] == b["damping"]
+        assert a["tau"] == b["tau"]
+        assert len(a["pessimal_tau_found"]) == len(b["pessimal_tau_found"]) >= 1
+        for x, y in zip(a["pessimal_tau_found"], b["pessimal_tau_found"]):
+            assert abs(x - y) <= 1e-4
+        assert a["pessimal_tau_predicted"] == b["pessimal_tau_predicted"]
+        assert a["efficiency_percent"] == pytest.approx(b["efficiency_percent"], rel=1e-3,
+                                                        abs=1e-9)
+
+
+@pytest.mark.parametrize("method", ["columns", "jump"])
+def test_no_refine_returns_exactly_the_grid(capsys, method):
+    # issue 17: --no-refine used to return 24 tau for a 10-point grid
+    out = _run_json(capsys, "--beta", "10", "--damping", "0.1", "--tau", "0.1:3:10",
+                    "--no-refine", "--method", method)
+    expected = [0.1 + k * (3 - 0.1) / 9 for k in range(10)]
+    assert out[0]["tau"] == pytest.approx(expected, rel=1e-12)
+    assert len(out[0]["tau"]) == 10

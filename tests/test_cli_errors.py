@@ -147,6 +147,7 @@ def _fail_if_called(*a, **k):  # the computation must not start
 def no_compute(monkeypatch):
     import lamsa.core.rod
     import lamsa.core.shell.efficiency
+    import lamsa.core.shell.efficiency_columns
     import lamsa.figures.release
     import lamsa.fitting
     import lamsa.sweep
@@ -155,6 +156,7 @@ def no_compute(monkeypatch):
     monkeypatch.setattr(lamsa.figures.release, "release_figure", _fail_if_called)
     monkeypatch.setattr(lamsa.sweep, "sweep", _fail_if_called)
     monkeypatch.setattr(lamsa.core.shell.efficiency, "efficiency_curve", _fail_if_called)
+    monkeypatch.setattr(lamsa.core.shell.efficiency_columns, "efficiency_curves", _fail_if_called)
     monkeypatch.setattr(lamsa.core.rod, "nonlinear_jump", _fail_if_called)
     monkeypatch.setattr(lamsa.tracks, "simulate_tracks", _fail_if_called)
     monkeypatch.setattr(lamsa.fitting, "fit_tracks", _fail_if_called)

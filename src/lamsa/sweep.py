@@ -845,27 +845,14 @@ def efficiency_curve_columns(beta: float, H: float, tau, *, sign: int = -1, mode
     :func:`lamsa.core.shell.efficiency.efficiency_curve` (adaptive refinement, the
     same criteria and keyword arguments) with each point solved by
     :func:`lamsa.core.shell.sweep_kernels.solve_column` for the single beta (the
-    certified first passage of the sweeps, ~100x faster than ``jump()`` per point).
-    The take-off velocity is V = (2 E0 efficiency/100)^(1/2) >= 0 (the definition of the
-    efficiency, SI eq:stored_energy).
+    certified first passage of the sweeps, ~100x faster than ``jump()`` per point):
+    :func:`lamsa.core.shell.efficiency_columns.efficiency_curves` for one beta.
 
     Returns
     -------
     lamsa.core.shell.efficiency.EfficiencyCurve
     """
-    from lamsa.core.shell.efficiency import EfficiencyPoint, efficiency_curve
-    from lamsa.core.shell.statics import stored_energy
+    from lamsa.core.shell.efficiency_columns import efficiency_curves
 
-    E0 = stored_energy(float(beta), int(sign))
-    b = np.array([float(beta)])
-
-    def evaluate(t: float) -> EfficiencyPoint:
-        c = solve_column(float(t), float(H), b, sign, modes, rtol=rtol)
-        eff = float(c.efficiency_percent[0])
-        jumped = bool(c.jumped[0])
-        V = math.sqrt(2.0 * E0 * eff / 100.0) if jumped else math.nan
-        return EfficiencyPoint(float(t), jumped, float(c.t_jump[0]), V, eff,
-                               bool(c.certified[0]), 0 if c.certified[0] else 1)
-
-    return efficiency_curve(float(beta), float(H), tau, sign=sign, modes=modes, rtol=rtol,
-                            evaluate=evaluate, **kwargs)
+    return efficiency_curves([float(beta)], H, tau, sign=sign, modes=modes, rtol=rtol,
+                             **kwargs)[0]

@@ -52,6 +52,10 @@ def register(sub) -> None:
                    help="relative width to which discontinuities and minima are located")
     p.add_argument("--max-evaluations", type=count(1, L.EVALUATIONS_MAX), default=4000,
                    help="budget of jump() calls per curve")
+    p.add_argument("--method", choices=("columns", "jump"), default="columns",
+                   help="'columns' (default): the column solver, one march per (tau, H) "
+                        "shared by every beta; 'jump': one jump() solve per point (the "
+                        "reference path, ~10x slower; docs/efficiency.md)")
     p.add_argument("--no-refine", action="store_true",
                    help="evaluate the given grid only (pessimal tau: the grid's local minima)")
     p.add_argument("--json", action="store_true", help="print a JSON list, one object per curve")
@@ -102,20 +106,34 @@ def compute(args):
                         f"{n_curves} (--beta x --damping); drop 0 from --tau or ask for "
                         f"one beta and one damping")
     rtol = DEFAULT_RTOL if args.rtol is None else args.rtol
+    kw = {"tau_rtol": args.tau_rtol or DEFAULT_TAU_RTOL}
+    if args.no_refine:
+        # no interval is ever split: every smoothness criterion off, and a relative
+        # bracket width of 1 that every pair of neighbours already satisfies
+        kw = {"efficiency_atol": float("inf"), "log_efficiency_tol": float("inf"),
+              "t_jump_tol": float("inf"), "tau_rtol": 1.0}
+    common = dict(sign=args.curvature_sign, modes=args.modes, rtol=rtol,
+                  max_evaluations=max(args.max_evaluations, len(taus)), **kw)
     out = []
     bar = Progress(len(Hs) * len(betas), "efficiency curves", progress_enabled(args))
+
+    def curves_at(H):
+        if args.method == "jump":
+            for beta in betas:
+                bar.describe(f"efficiency curve beta={beta:g} H={H:g}")
+                yield float(beta), efficiency_curve(float(beta), float(H), taus, **common)
+            return
+        from lamsa.core.shell.efficiency_columns import efficiency_curves
+
+        def on_round(rnd, n_columns):
+            bar.describe(f"efficiency curves H={H:g}: refinement round {rnd}, "
+                         f"{n_columns} columns solved")
+
+        cs = efficiency_curves(betas, float(H), taus, on_round=on_round, **common)
+        yield from zip((float(b) for b in betas), cs)
+
     for H in Hs:
-        for beta in betas:
-            bar.describe(f"efficiency curve beta={beta:g} H={H:g}")
-            kw = {"tau_rtol": args.tau_rtol or DEFAULT_TAU_RTOL}
-            if args.no_refine:
-                # no interval is ever split: every smoothness criterion off, and a relative
-                # bracket width of 1 that every pair of neighbours already satisfies
-                kw = {"efficiency_atol": float("inf"), "log_efficiency_tol": float("inf"),
-                      "t_jump_tol": float("inf"), "tau_rtol": 1.0}
-            c = efficiency_curve(float(beta), float(H), taus, sign=args.curvature_sign,
-                                 modes=args.modes, rtol=rtol,
-                                 max_evaluations=max(args.max_evaluations, len(taus)), **kw)
+        for beta, c in curves_at(H):
             bar.advance()
             found = _grid_minima(c) if args.no_refine else [m.tau for m in find_pessimal(c)]
             jumped = c.tau[c.jumped]

@@ -76,6 +76,8 @@ class EfficiencyPoint:
     efficiency_percent: float
     certified: bool
     status: int
+    #: certified bound on the error of t_jump [-] (nan where no jump or not known)
+    t_jump_error: float = math.nan
 
 
 def efficiency_point(beta: float, tau: float, H: float, sign: int = -1, modes="converged",
@@ -86,7 +88,8 @@ def efficiency_point(beta: float, tau: float, H: float, sign: int = -1, modes="c
     """
     r = jump(beta, tau, H, sign, modes, rtol=rtol)
     return EfficiencyPoint(float(tau), bool(r.jumped), float(r.t_jump), float(r.takeoff_velocity),
-                           float(r.efficiency_percent), bool(r.certified), int(r.status))
+                           float(r.efficiency_percent), bool(r.certified), int(r.status),
+                           float(r.t_jump_error))
 
 
 # ----------------------------------------------------------------------------- the curve
@@ -146,6 +149,8 @@ class EfficiencyCurve:
     status: int
     message: str
     _evaluate: Callable = field(repr=False, compare=False, default=None)
+    #: certified bounds on the errors of t_jump [-] (nan where no jump or not known)
+    t_jump_error: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -212,23 +217,13 @@ def efficiency_curve(
     -------
     EfficiencyCurve
     """
-    beta, _, H = limits.check_shell_groups(beta, 0.0, H)
-    sign = check_sign("curvature_sign", sign)
-    tau_rtol = limits.check_range("tau_rtol", tau_rtol, limits.TAU_RTOL_MIN, limits.TAU_RTOL_MAX)
-    max_evaluations = check_int("max_evaluations", max_evaluations, minimum=1)
-    if isinstance(tau, (str, bytes)):
-        limits.check_real_scalar("tau", tau)  # raises, naming the parameter
-    taus = np.unique(np.asarray(tau, dtype=float).ravel())
-    if taus.size == 0:
-        raise ValueError("tau must hold at least one value")
-    for t in taus:
-        limits.check_shell_groups(beta, float(t), H)
-    if t_jump_tol is None:
-        t_jump_tol = _period(H) / 8.0
+    beta, H, sign, taus, tau_rtol, max_evaluations, t_jump_tol = _check_curve_args(
+        beta, H, tau, sign, tau_rtol, max_evaluations, t_jump_tol)
     if evaluate is None:
         def evaluate(t):
             return efficiency_point(beta, t, H, sign, modes, rtol)
 
+    crit = _Criteria(tau_rtol, efficiency_atol, log_efficiency_tol, t_jump_tol, min_rel_width)
     pts: dict[float, EfficiencyPoint] = {}
     n_eval = 0
 
@@ -242,54 +237,96 @@ def efficiency_curve(
     for t in taus:
         get(float(t))
 
-    def split(a: float, b: float) -> float:
-        if a > 0:
-            return math.sqrt(a * b)
-        # [0, b]: halve towards tau = 0, but not below TAU0_REFINE_MIN (efficiency_limit_tau0
-        # covers the approach to 0; the cost of a solve grows as tau^-1/2 below it)
-        return max(0.5 * b, TAU0_REFINE_MIN) if b > TAU0_REFINE_MIN else math.nan
-
-    def rel_width(a: float, b: float) -> float:
-        return (b - a) / b if b > 0 else 0.0
-
-    def kind_of(pa: EfficiencyPoint, pb: EfficiencyPoint) -> str | None:
-        if pa.jumped != pb.jumped:
-            return "boundary"
-        if pa.jumped and abs(pa.t_jump - pb.t_jump) > t_jump_tol:
-            return "dip"
-        return None
-
-    def needs(pa: EfficiencyPoint, pb: EfficiencyPoint) -> float:
-        """Relative width down to which [a, b] must be split (0: none)."""
-        if kind_of(pa, pb) is not None:
-            return tau_rtol
-        ea, eb = pa.efficiency_percent, pb.efficiency_percent
-        if abs(ea - eb) > efficiency_atol:
-            return min_rel_width
-        if ea > 0 and eb > 0 and abs(math.log(ea / eb)) > log_efficiency_tol:
-            return min_rel_width
-        return 0.0
-
     status, message = 0, "refined"
     unresolved_at_zero = False
     work = sorted(pts)
     stack = list(zip(work[:-1], work[1:]))
     while stack:
         a, b = stack.pop()
-        w = needs(pts[a], pts[b])
-        if w == 0.0 or rel_width(a, b) <= w:
+        w = crit.needs(pts[a], pts[b])
+        if w == 0.0 or _rel_width(a, b) <= w:
             continue
         if n_eval >= max_evaluations:
-            status, message = 1, f"evaluation budget ({max_evaluations}) ran out; curve not fully refined"
+            status, message = 1, _budget_message(max_evaluations)
             break
-        m = split(a, b)
+        m = _split(a, b)
         if not (a < m < b):
             if a == 0 and b <= TAU0_REFINE_MIN:
                 unresolved_at_zero = True
             continue
         get(m)
         stack += [(a, m), (m, b)]
+    return _assemble(beta, H, sign, pts, crit, n_eval, status, message, unresolved_at_zero,
+                     evaluate)
 
+
+def _check_curve_args(beta, H, tau, sign, tau_rtol, max_evaluations, t_jump_tol):
+    """Validated (beta, H, sign, sorted unique taus, tau_rtol, max_evaluations, t_jump_tol)."""
+    beta, _, H = limits.check_shell_groups(beta, 0.0, H)
+    sign = check_sign("curvature_sign", sign)
+    tau_rtol = limits.check_range("tau_rtol", tau_rtol, limits.TAU_RTOL_MIN, limits.TAU_RTOL_MAX)
+    max_evaluations = check_int("max_evaluations", max_evaluations, minimum=1)
+    if isinstance(tau, (str, bytes)):
+        limits.check_real_scalar("tau", tau)  # raises, naming the parameter
+    taus = np.unique(np.asarray(tau, dtype=float).ravel())
+    if taus.size == 0:
+        raise ValueError("tau must hold at least one value")
+    for t in taus:
+        limits.check_shell_groups(beta, float(t), H)
+    if t_jump_tol is None:
+        t_jump_tol = _period(H) / 8.0
+    return beta, H, sign, taus, tau_rtol, max_evaluations, t_jump_tol
+
+
+def _split(a: float, b: float) -> float:
+    """The point that splits [a, b]: its log-midpoint (nan where [0, b] is not split)."""
+    if a > 0:
+        return math.sqrt(a * b)
+    # [0, b]: halve towards tau = 0, but not below TAU0_REFINE_MIN (efficiency_limit_tau0
+    # covers the approach to 0; the cost of a solve grows as tau^-1/2 below it)
+    return max(0.5 * b, TAU0_REFINE_MIN) if b > TAU0_REFINE_MIN else math.nan
+
+
+def _rel_width(a: float, b: float) -> float:
+    return (b - a) / b if b > 0 else 0.0
+
+
+def _budget_message(max_evaluations: int) -> str:
+    return f"evaluation budget ({max_evaluations}) ran out; curve not fully refined"
+
+
+@dataclass(frozen=True)
+class _Criteria:
+    """The refinement criteria of :func:`efficiency_curve` (one place for every path)."""
+
+    tau_rtol: float
+    efficiency_atol: float
+    log_efficiency_tol: float
+    t_jump_tol: float
+    min_rel_width: float
+
+    def kind_of(self, pa: EfficiencyPoint, pb: EfficiencyPoint) -> str | None:
+        if pa.jumped != pb.jumped:
+            return "boundary"
+        if pa.jumped and abs(pa.t_jump - pb.t_jump) > self.t_jump_tol:
+            return "dip"
+        return None
+
+    def needs(self, pa: EfficiencyPoint, pb: EfficiencyPoint) -> float:
+        """Relative width down to which [a, b] must be split (0: none)."""
+        if self.kind_of(pa, pb) is not None:
+            return self.tau_rtol
+        ea, eb = pa.efficiency_percent, pb.efficiency_percent
+        if abs(ea - eb) > self.efficiency_atol:
+            return self.min_rel_width
+        if ea > 0 and eb > 0 and abs(math.log(ea / eb)) > self.log_efficiency_tol:
+            return self.min_rel_width
+        return 0.0
+
+
+def _assemble(beta, H, sign, pts, crit: _Criteria, n_eval, status, message,
+              unresolved_at_zero, evaluate) -> EfficiencyCurve:
+    """The :class:`EfficiencyCurve` of the evaluated points ``pts`` (tau -> point)."""
     if unresolved_at_zero and status == 0:
         message = (f"refined; the interval [0, {TAU0_REFINE_MIN:g}] next to the instantaneous "
                    "release is not refined (see efficiency_limit_tau0 for tau -> 0)")
@@ -297,8 +334,8 @@ def efficiency_curve(
     P = [pts[t] for t in ts]
     disc = []
     for pa, pb in zip(P[:-1], P[1:]):
-        k = kind_of(pa, pb)
-        if k is not None and rel_width(pa.tau, pb.tau) <= tau_rtol * 1.0000001:
+        k = crit.kind_of(pa, pb)
+        if k is not None and _rel_width(pa.tau, pb.tau) <= crit.tau_rtol * 1.0000001:
             disc.append(Discontinuity(pa.tau, pb.tau, pa.efficiency_percent, pb.efficiency_percent,
                                       pa.t_jump, pb.t_jump, k))
     return EfficiencyCurve(
@@ -308,8 +345,9 @@ def efficiency_curve(
         takeoff_velocity=np.array([p.takeoff_velocity for p in P]),
         jumped=np.array([p.jumped for p in P]),
         certified=np.array([p.certified for p in P]),
-        discontinuities=tuple(disc), tau_rtol=tau_rtol, n_evaluations=n_eval,
+        discontinuities=tuple(disc), tau_rtol=crit.tau_rtol, n_evaluations=n_eval,
         status=status, message=message, _evaluate=evaluate,
+        t_jump_error=np.array([p.t_jump_error for p in P]),
     )
 
 

@@ -542,6 +542,8 @@ class ColumnResult:
     n_modes: int
     truncation_bound: float
     n_evaluations: int
+    #: V(T_jump), the signed take-off velocity as jump() gives it (nan where no jump)
+    takeoff_velocity: np.ndarray | None = None
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -699,6 +701,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
     t_jump = np.full(nb, np.nan)
     t_err = np.full(nb, np.nan)
     eff = np.zeros(nb)
+    vto = np.full(nb, np.nan)
     margin = np.full(nb, np.nan)
     certified = np.zeros(nb, bool)
     fallback = np.zeros(nb, bool)
@@ -804,6 +807,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             t_jump[i] = tr[root]
             t_err[i] = te[root]
             V = F0[i] * vel[root]
+            vto[i] = V
             eff[i] = 100.0 * 0.5 * V * V / E0[i]
             with np.errstate(invalid="ignore"):
                 margin[i] = np.where(np.isfinite(mloc[root]), np.abs(F0[i]) * (q[root] + mloc[root]),
@@ -831,12 +835,14 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         eff[redo], margin[redo], certified[redo] = (sub.efficiency_percent, sub.margin,
                                                     sub.certified)
         fallback[redo] = sub.fallback
+        vto[redo] = sub.takeoff_velocity
         n_evals += sub.n_evaluations
         redo = redo[sub.fallback]
     def solve_one(i):
         r = jump(float(beta[i]), tau, H, sign, modes, rtol=rtol)
         jumped[i], t_jump[i], t_err[i] = r.jumped, r.t_jump, r.t_jump_error
         eff[i], margin[i], certified[i] = r.efficiency_percent, r.margin, r.certified
+        vto[i] = r.takeoff_velocity
         return r
 
     if _finish and over and tau > 0 and modes == "converged":
@@ -845,7 +851,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         for i in redo if _finish else ():
             n_evals += solve_one(i).n_evaluations
     return ColumnResult(beta, tau, H, jumped, t_jump, t_err, eff, margin, certified, fallback,
-                        n_modes, trunc, n_evals)
+                        n_modes, trunc, n_evals, vto)
 
 
 def _monotone_column(beta, idx, sign: int, solve_one, margin, certified) -> int:
