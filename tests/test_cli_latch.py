@@ -44,8 +44,28 @@ def test_stuck_latch_is_an_answer(capsys):
     assert rec["stuck"] is True and "tan(phi - theta0)" in rec["reason"]
 
 
+def test_rod_example_runs(capsys):
+    rc, out = _run(capsys, "--body", "rod", "--segments", "16", "--json")
+    assert rc == 0
+    rec = json.loads(out.out)
+    for key in KEYS:
+        assert key in rec
+    assert rec["body"] == "rod" and rec["jumped"] is True and rec["stuck"] is False
+    assert rec["body_parameters"]["segments"] == 16
+    assert rec["prescribed_comparison"]["replayed_force"]["jumped"] is True
+
+
+def test_rod_stuck_latch_is_an_answer(capsys):
+    rc, out = _run(capsys, "--body", "rod", "--segments", "16", "--friction", "0.5",
+                   "--motor-force", "0.3", "--json")
+    assert rc == 0
+    rec = json.loads(out.out)
+    assert rec["stuck"] is True and "tan(phi - theta0)" in rec["reason"]
+
+
 @pytest.mark.parametrize("argv,needle", [
-    (["--body", "rod"], "rod"),
+    (["--body", "rod", "--segments", "7"], "segments"),
+    (["--body", "rod", "--curvature", "7"], "curvature"),
     (["--latch-mass", "-1"], "latch-mass"),
     (["--latch-speed", "1", "--motor-force", "2"], "latch-speed"),
     (["--modes", "1000"], "modes"),

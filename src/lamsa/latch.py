@@ -66,6 +66,7 @@ DEFAULTS = {
     "mass_ratio": 0.1,
     "curvature": 1.0,
     "modes": _core.DEFAULT_SHELL_MODES,
+    "segments": 64,
     "dt": _core.DEFAULT_DT,
     "t_max": 50.0,
 }
@@ -100,9 +101,11 @@ def make_latch(geometry: str = "parabolic", *, latch_mass: float = 1.0, friction
 
 def make_body(body: str = "shell", *, beta: float | None = None, damping: float = 0.1,
               mass_ratio: float = 0.1, curvature: float = 1.0,
-              modes: int = _core.DEFAULT_SHELL_MODES):
-    """The body's modal model: ``massspring`` (SI eq:massspring_Z1) or ``shell`` (SI
-    eq:linearized_beam_damped).  ``rod`` (the non-linear rod) is not coupled yet."""
+              modes: int = _core.DEFAULT_SHELL_MODES, segments: int | None = None):
+    """The body: ``massspring`` (SI eq:massspring_Z1) or ``shell`` (SI
+    eq:linearized_beam_damped) as modes, or ``rod``, the non-linear rod of
+    :mod:`lamsa.core.rod` (curvature K = l |kappa0|, ``segments`` edges, default 64;
+    :mod:`lamsa.core.latch_rod`, beyond the paper)."""
     if body not in BODIES:
         raise ValueError(f"body must be one of {', '.join(BODIES)}, got {body!r}")
     beta = DEFAULTS["beta"][body] if beta is None else beta
@@ -110,8 +113,10 @@ def make_body(body: str = "shell", *, beta: float | None = None, damping: float 
         return _core.massspring_body(beta, damping, mass_ratio)
     if body == "shell":
         return _core.shell_body(beta, damping, modes)
-    raise ValueError("body 'rod': the latch is not coupled to the non-linear rod yet "
-                     "(docs/latch.md, 'Not done'); use shell or massspring")
+    from .core.latch_rod import DEFAULT_SEGMENTS, rod_body
+
+    return rod_body(beta, damping, curvature,
+                    DEFAULT_SEGMENTS if segments is None else segments)
 
 
 # --------------------------------------------------------------------------- fits
@@ -211,6 +216,8 @@ def prescribed_jump(body, protocol, modes="converged") -> dict:
         return {"jumped": bool(r.jumped), "takeoff_time": r.T_jump if r.jumped else math.nan,
                 "takeoff_velocity": v,
                 "efficiency": 100.0 * 0.5 * v * v / body.stored_energy if r.jumped else 0.0}
+    if body.name == "rod":
+        return _rod_prescribed_jump(body, protocol)
     from .core.shell.protocols import jump_protocol, modes_for_tolerance_protocol
 
     p = body.params
@@ -220,6 +227,26 @@ def prescribed_jump(body, protocol, modes="converged") -> dict:
         modes = min(modes_for_tolerance_protocol(protocol, p["damping"], 1e-8),
                     PRESCRIBED_MODES_CAP)
     r = jump_protocol(p["beta"], protocol.tau, p["damping"], protocol, -1, modes)
+    return {"jumped": bool(r.jumped), "takeoff_time": r.t_jump if r.jumped else math.nan,
+            "takeoff_velocity": r.takeoff_velocity if r.jumped else math.nan,
+            "efficiency": r.efficiency_percent if r.jumped else 0.0}
+
+
+def _rod_prescribed_jump(body, protocol, t_end=None) -> dict:
+    """The rod's jump under a prescribed release (:func:`lamsa.core.rod.nonlinear_jump`,
+    the same N and step as the coupled run), in the shell's units."""
+    from .core.rod import default_time_step, nonlinear_jump
+
+    p = body.params
+    n = p["segments"]
+    tau = float(getattr(protocol, "tau", 0.0) or 0.0)
+    if not math.isfinite(tau):
+        tau = 0.0
+    end = getattr(protocol, "t_end", math.inf)
+    span = (end if math.isfinite(end) else 5.0 * max(tau, 0.1)) + 10.0
+    r = nonlinear_jump(p["curvature"], p["beta"], tau if protocol.kind != "tabulated" else 0.0,
+                       p["damping"], protocol, n, dt=default_time_step(n, 0.0),
+                       t_max=min(span, 100.0), flight=False)
     return {"jumped": bool(r.jumped), "takeoff_time": r.t_jump if r.jumped else math.nan,
             "takeoff_velocity": r.takeoff_velocity if r.jumped else math.nan,
             "efficiency": r.efficiency_percent if r.jumped else 0.0}
@@ -271,7 +298,12 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
     fitted = prescribed_jump(body, get_protocol(fit.best, fit.best_tau))
     expo = prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]))
     replay = None
-    if math.isfinite(run.unlatch_time):
+    if math.isfinite(run.unlatch_time) and body.name == "rod":
+        ts, fs, _ = run.fine_force
+        ts, fs = np.r_[ts, ts[-1] + 1e-12], np.r_[fs, 0.0]
+        fs[0] = 1.0  # the latched value (the contact multiplier gives it to rounding)
+        replay = prescribed_jump(body, tabulated(ts, fs))
+    elif math.isfinite(run.unlatch_time):
         ts, fs = run.force_protocol_samples()
         replay = prescribed_jump(body, tabulated(ts, fs), REPLAY_MODES)
     return LatchResult(run, body, latch, fit, fitted, expo, replay)

@@ -28,7 +28,7 @@ def register(sub) -> None:
     )
     p.add_argument("--body", choices=BODIES, default="shell",
                    help="shell (linear arch, default), massspring (SI 1D model) or rod "
-                        "(non-linear rod: not coupled yet)")
+                        "(non-linear rod, --curvature K, --segments N)")
     p.add_argument("--geometry", choices=GEOMETRIES, default="parabolic",
                    help="latch surface: parabolic (default) or circular")
     p.add_argument("--latch-mass", type=float, default=1.0,
@@ -55,13 +55,16 @@ def register(sub) -> None:
     p.add_argument("--contact-start", type=float, default=0.0,
                    help="X0 >= 0: latched contact position on the surface (default 0)")
     p.add_argument("--beta", type=float, default=None,
-                   help="body's beta (default: shell 1, massspring 5)")
+                   help="body's beta (default: shell 1, massspring 5, rod 10)")
     p.add_argument("--damping", type=float, default=0.1,
                    help="H (shell) or Gamma (massspring) >= 0 (default 0.1)")
     p.add_argument("--mass-ratio", type=float, default=0.1,
                    help="massspring only: m2/m1 >= 0 (default 0.1)")
     p.add_argument("--curvature", type=float, default=1.0,
-                   help="rod only: K = l |kappa0| > 0 (default 1)")
+                   help="rod only: K = l |kappa0| in [0.001, 6] (default 1)")
+    p.add_argument("--segments", type=int, default=64,
+                   help="rod only: rod segments N, even, in [8, 128] (default 64; the "
+                        "cost grows like N^3)")
     p.add_argument("--modes", type=int, default=7,
                    help="shell: dynamic modes n <= N (the rest quasi-static; default 7, "
                         "at most 9)")
@@ -103,8 +106,10 @@ def validate(args) -> None:
         _check(flag, key, value)
     if not (math.isfinite(args.contact_start) and args.contact_start >= 0):
         raise UserError(f"--contact-start must be a finite number >= 0, got {args.contact_start}")
-    if not (math.isfinite(args.curvature) and args.curvature > 0):
-        raise UserError(f"--curvature must be a finite number > 0, got {args.curvature}")
+    _check("curvature", "curvature", args.curvature)
+    _check("segments", "segments", args.segments)
+    if args.segments % 2:
+        raise UserError(f"--segments must be even (a node at the centre), got {args.segments}")
     if args.latch_speed is not None and (args.motor_force is not None
                                          or args.motor_speed is not None):
         raise UserError("--latch-speed excludes --motor-force/--motor-speed (a given latch "
@@ -116,17 +121,20 @@ def validate(args) -> None:
     if args.t_max / args.dt > MAX_SAMPLES:
         raise UserError(f"--t-max/--dt = {args.t_max / args.dt:.3g} samples exceeds the limit "
                         f"{MAX_SAMPLES}")
-    if args.body == "rod":
-        raise UserError("--body rod: the latch is not coupled to the non-linear rod yet "
-                        "(docs/latch.md, 'Not done'); use --body shell or massspring")
 
 
 def run(args) -> int:
     validate(args)
     from lamsa.latch import make_body, make_latch, run_latch, to_record
 
-    body = make_body(args.body, beta=args.beta, damping=args.damping,
-                     mass_ratio=args.mass_ratio, curvature=args.curvature, modes=args.modes)
+    try:
+        body = make_body(args.body, beta=args.beta, damping=args.damping,
+                         mass_ratio=args.mass_ratio, curvature=args.curvature,
+                         modes=args.modes, segments=args.segments)
+    except RuntimeError as exc:  # the rod's statics found no latched equilibrium
+        raise UserError(f"--curvature/--beta: no latched rod: {exc}") from None
+    except ValueError as exc:
+        raise UserError(f"--body {args.body}: {exc}") from None
     latch = make_latch(args.geometry, latch_mass=args.latch_mass, friction=args.friction,
                        motor_force=args.motor_force, motor_speed=args.motor_speed,
                        latch_speed=args.latch_speed, latch_radius=args.latch_radius,

@@ -541,6 +541,9 @@ class LatchRun:
     ledger: dict = field(repr=False)
     dt: float = DEFAULT_DT
     n_modes: int = 1
+    #: rod only: (T, f, step) of the produced force at every rod step of the contact phase
+    #: (the replay of the force as a prescribed protocol uses these)
+    fine_force: tuple | None = field(default=None, repr=False)
 
     def force_protocol_samples(self):
         """(T, f) of the produced latch force up to its end (unlatching or lift-off), with
@@ -728,6 +731,10 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
     """
     from scipy.integrate import solve_ivp
 
+    if body.name == "rod":
+        from .latch_rod import simulate_rod
+
+        return simulate_rod(body, latch, dt=dt, t_max=t_max)
     dt = _lim.check("time step dt", dt)
     t_max = _lim.check("t_max", t_max)
     if t_max / dt > MAX_STEPS:

@@ -32,6 +32,8 @@ RANGES = {
     "free modes": (1, 1001, False, False),
     "time step dt": (1e-5, 1.0, False, False),
     "t_max": (0.0, 100.0, True, False),
+    "curvature": (1e-3, 6.0, False, False),
+    "segments": (8, 128, False, False),
 }
 
 
