@@ -65,6 +65,13 @@ MODES_MAX = 1_000_000
 #: contact system (1e5 segments asked for 74.5 GiB)
 SEGMENTS_MIN = 4
 SEGMENTS_MAX = 256
+#: points of a non-linear map (`lamsa phase --model nonlinear`): each is a rod jump to
+#: lift-off, ~10-60 ms at N = 64 (2 cores: 64 x 64 in ~1 min, docs/nonlinear.md), growing as
+#: N^3; 128 x 128 is ~4-5 min at N = 64 and hours at N = 256
+NONLINEAR_MAP_POINTS_MAX = 16_384
+#: bytes per point of a non-linear map: 11 result variables (float64/int64/bool) held twice
+#: (dataset and row) plus the netCDF encoding buffer
+NONLINEAR_MAP_BYTES_PER_POINT = 200
 #: curvature K = l |kappa0|: the arch closes into a full circle at K = 2 pi
 ROD_K_MAX = 2 * math.pi
 #: release time of the rod: the time step is capped at tau/40 and the contact phase runs to

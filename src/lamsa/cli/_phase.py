@@ -23,6 +23,8 @@ from ._common import (
 BETA_AXIS = axis_type(L.BETA_MIN, L.BETA_MAX, positive=True)
 TAU_AXIS = axis_type(L.TAU_MIN, L.TAU_MAX, allow_zero=True)
 DAMPING_AXIS = axis_type(0.0, L.H_MAX, max_points=L.DAMPING_VALUES_MAX)
+CURVATURE_AXIS = axis_type(L.K_MIN, L.ROD_K_MAX, max_points=L.NONLINEAR_MAP_POINTS_MAX,
+                           reason="K = l |kappa0| > 0, below 2 pi (a closed circle)")
 
 #: largest --tau-block (one block is one zarr chunk of n_beta x tau_block values per variable)
 MAX_TAU_BLOCK = 4096
@@ -37,8 +39,25 @@ def register(sub) -> None:
         description="Each axis is A:B:N (linear), A:B:N:log (log-spaced, endpoints included) "
                     "or a comma-separated list; a leading minus is read as part of the value.",
     )
+    p.add_argument("--model", choices=("linear", "nonlinear"), default="linear",
+                   help="linear: the paper's shell over (beta, tau, H) (default); nonlinear: "
+                        "the fully non-linear rod over (curvature, tau) at one beta and H, "
+                        "with linear_error_percent against the linear shell "
+                        "(docs/nonlinear.md)")
+    p.add_argument("--curvature", type=CURVATURE_AXIS, default=None,
+                   help=f"--model nonlinear: K = l|kappa0| axis (values in [{L.K_MIN:g}, "
+                        "2 pi))")
+    p.add_argument("--segments", type=count(L.SEGMENTS_MIN, L.SEGMENTS_MAX, even=True),
+                   default=None,
+                   help=f"--model nonlinear: rod segments N (default 64; even, in "
+                        f"[{L.SEGMENTS_MIN}, {L.SEGMENTS_MAX}], divisible by 16 and >= 32 "
+                        "with the error estimate)")
+    p.add_argument("--no-error-estimate", action="store_true",
+                   help="--model nonlinear: skip the N/2, N/4, N/8 runs of the error "
+                        "estimate (~15 %% of the work; t_jump_error, efficiency_error NaN)")
     p.add_argument("--beta", type=BETA_AXIS, required=True,
-                   help=f"beta axis (values in [{L.BETA_MIN:g}, {L.BETA_MAX:g}])")
+                   help=f"beta axis (values in [{L.BETA_MIN:g}, {L.BETA_MAX:g}]; one value "
+                        "with --model nonlinear)")
     p.add_argument("--tau", type=TAU_AXIS, required=True,
                    help=f"tau axis (values 0 or in [{L.TAU_MIN:g}, {L.TAU_MAX:g}])")
     p.add_argument("--damping", type=DAMPING_AXIS, required=True,
@@ -53,7 +72,8 @@ def register(sub) -> None:
     add_output(p, "-o", "--output", dest="output", kind="store", suffixes=(".nc", ".zarr"),
                required=True, help="OUT.nc or OUT.zarr")
     add_output(p, "--plot", dest="plot", suffixes=(".png",), default=None,
-               help="also draw the first H slice to FILE.png")
+               help="also draw the first H slice to FILE.png (--model nonlinear: the map "
+                    "of where the linear theory is within 1, 5, 20 %%)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted .zarr sweep: blocks whose checksums verify are "
                         "kept, damaged and missing ones recomputed (docs/sweeps.md)")
@@ -87,8 +107,52 @@ def validate(args) -> None:
     if args.dashboard is not None and args.scheduler != "local":
         raise UserError("--dashboard: only with --scheduler local (a running cluster serves "
                         "its own dashboard)")
+    if args.model == "nonlinear":
+        validate_nonlinear(args)
+        return
+    for flag, value in (("--curvature", args.curvature), ("--segments", args.segments)):
+        if value is not None:
+            raise UserError(f"{flag}: only with --model nonlinear")
+    if args.no_error_estimate:
+        raise UserError("--no-error-estimate: only with --model nonlinear")
     n = axis_size(args.beta) * axis_size(args.tau) * axis_size(args.damping)
     check_memory(f"a phase grid of {n} points", n * L.PHASE_BYTES_PER_POINT, args.max_memory)
+
+
+def validate_nonlinear(args) -> None:
+    """--model nonlinear: one beta, one H, the rod's tau range, the map's size limit."""
+    import math
+
+    from ._common import _axis_spec
+
+    if args.curvature is None:
+        raise UserError("--model nonlinear needs --curvature K1:K2:N (or a list)")
+    if args.tau_block is not None:
+        raise UserError("--tau-block: not with --model nonlinear (a store block is one "
+                        "curvature row)")
+    for flag, value in (("--beta", args.beta), ("--damping", args.damping)):
+        if axis_size(value) != 1:
+            raise UserError(f"{flag}: --model nonlinear takes one value (a map is over "
+                            "curvature and tau)")
+    n_k, n_t = axis_size(args.curvature), axis_size(args.tau)
+    n = n_k * n_t
+    if n > L.NONLINEAR_MAP_POINTS_MAX:
+        raise UserError(f"--curvature x --tau: {n_k} x {n_t} = {n} points exceed the limit "
+                        f"{L.NONLINEAR_MAP_POINTS_MAX} of a non-linear map (docs/limits.md)")
+    # pure Python checks (no numpy before the arguments are valid)
+    _axis_spec("--tau: ", args.tau, True, L.ROD_TAU_MIN, L.ROD_TAU_MAX, False,
+               L.AXIS_POINTS_MAX, "the rod's release time range, as lamsa nonlinear")
+    spec = _axis_spec("--curvature: ", args.curvature, True, L.K_MIN, L.ROD_K_MAX, False,
+                      L.AXIS_POINTS_MAX, "")
+    if max(spec[1] if spec[0] == "list" else spec[1:3]) >= 2 * math.pi:
+        raise UserError("--curvature: values must be < 2 pi (K >= 2 pi closes the arch "
+                        "into a circle)")
+    seg = 64 if args.segments is None else args.segments
+    if not args.no_error_estimate and (seg % 16 or seg < 32):
+        raise UserError(f"--segments: {seg} with the error estimate needs N divisible by 16 "
+                        "and >= 32 (or give --no-error-estimate)")
+    check_memory(f"a non-linear map of {n} points", n * L.NONLINEAR_MAP_BYTES_PER_POINT,
+                 args.max_memory)
 
 
 def parse_grid(args):
@@ -107,6 +171,8 @@ def parse_grid(args):
 def run(args) -> int:
     from pathlib import Path
 
+    if args.model == "nonlinear":
+        return run_nonlinear(args)
     beta, tau, damping = parse_grid(args)
     modes = _modes(args.modes)
     _require_backends(args)
@@ -134,6 +200,51 @@ def run(args) -> int:
         from ._common import save_figure
 
         fig, _ = plot_phase_slice(ds, float(ds["damping"].values[0]))
+        save_figure(fig, args.plot, overwrite=args.overwrite)
+        print(f"figure: {args.plot}")
+    return 0
+
+
+def run_nonlinear(args) -> int:
+    from pathlib import Path
+
+    beta, tau, damping = parse_grid(args)
+    K = axis("curvature", args.curvature, positive=True)
+    modes = _modes(args.modes)
+    _require_backends(args)
+    import sys
+
+    from lamsa.nonlinear_map import nonlinear_map
+    from lamsa.sweep import silence_dask_logs
+
+    if args.scheduler is not None:
+        silence_dask_logs()
+    ds = nonlinear_map(K, tau, beta=float(beta[0]), H=float(damping[0]),
+                       n_segments=64 if args.segments is None else args.segments,
+                       error_estimate=not args.no_error_estimate, modes=modes, rtol=args.rtol,
+                       scheduler=args.scheduler, output=Path(args.output),
+                       overwrite=args.overwrite, resume=args.resume,
+                       progress=progress_enabled(args), timeout=args.dask_timeout,
+                       dashboard=args.dashboard,
+                       on_message=lambda msg: print(f"lamsa phase: {msg}", file=sys.stderr))
+    n = int(ds["jumped"].size)
+    err = ds["linear_error_percent"].values
+    import numpy as np
+
+    finite = np.isfinite(err)
+    print(f"{args.output}: {n} points, {int(ds['jumped'].sum())} jump, "
+          f"{int((~ds['certified']).sum())} not certified, "
+          f"linear theory within 5 % at {int((np.abs(err[finite]) <= 5).sum())} of "
+          f"{int(finite.sum())} points with a linear reference")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from lamsa.figures.nonlinear import linear_validity_figure
+
+        from ._common import save_figure
+
+        fig, _ = linear_validity_figure(ds)
         save_figure(fig, args.plot, overwrite=args.overwrite)
         print(f"figure: {args.plot}")
     return 0

@@ -39,6 +39,7 @@ __all__ = [
     "NonlinearJump",
     "ConvergenceStudy",
     "latched_state",
+    "latched_states",
     "nonlinear_jump",
     "convergence_study",
     "resolve_protocol",
@@ -457,16 +458,51 @@ class NonlinearJump:
 
 
 def _run(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch, ic, contact, n_max, stop,
-         mu0, mun, frame_every):
+         mu0, mun, frame_every, ledger=True):
     return _k.integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch, ic, contact,
-                        n_max, stop, mu0, mun, _NEWTON_TOL, frame_every)
+                        n_max, stop, mu0, mun, _NEWTON_TOL, frame_every, ledger)
+
+
+def _shared_state(latched, K, beta, n, thickness, curvature):
+    """The latched state handed in (``latched=``) for this run, checked to be the one
+    :func:`latched_state` would compute here; None if none was handed in."""
+    if latched is None:
+        return None
+    st = latched.get(n) if isinstance(latched, dict) else latched
+    if st is None:
+        return None
+    if not isinstance(st, LatchedRod):
+        raise TypeError(f"latched must be a LatchedRod or a dict of them, got {type(st).__name__}")
+    if st.n_segments != n:  # a single state for another resolution (an error-estimate level)
+        return None
+    want = (float(K), float(beta), int(n), tuple(thickness or ()), tuple(curvature or ()))
+    have = (st.curvature_length, st.beta, st.n_segments, tuple(st.thickness_profile),
+            tuple(st.curvature_profile))
+    if want != have:
+        raise ValueError(f"latched: the state is for (K, beta, N, thickness, curvature) = "
+                         f"{have!r}, this run needs {want!r}")
+    return st
+
+
+def latched_states(K: float, beta: float, n_segments: int = 64, *, error_estimate: bool = False,
+                   thickness=(), curvature=()) -> dict:
+    """The latched states a :func:`nonlinear_jump` at (K, beta, N) needs, by N (with
+    ``error_estimate`` also N/2, N/4, N/8): compute them once, pass them as ``latched=``
+    to every run that shares (K, beta), e.g. a column of tau values.  Beyond the paper."""
+    n = check_int("n_segments", n_segments, minimum=4)
+    segs = [n]
+    top = 2 ** (ERROR_LEVELS - 1)
+    if error_estimate and not (n % (2 * top) or n // top < 4):
+        segs += [n // 2**k for k in range(1, ERROR_LEVELS)]
+    return {s: latched_state(K, beta, s, thickness=thickness, curvature=curvature)
+            for s in segs}
 
 
 def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="exponential",
                    n_segments: int = 64, *, dt: float | None = None, t_max: float | None = None,
                    flight: bool = True, t_flight_max: float | None = None,
                    frame_every: int = 0, error_estimate: bool = False, thickness=(),
-                   curvature=()) -> NonlinearJump:
+                   curvature=(), latched=None, ledger: bool = True) -> NonlinearJump:
     """Release, contact phase, lift-off and flight to the apex of the non-linear rod.
 
     Beyond the paper: the non-linear counterpart of SI eq:linearized_beam_damped with
@@ -505,12 +541,20 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     thickness, curvature : sequence of float
         Cosine coefficients b_k, a_k of the thickness and curvature profiles (issue 12,
         docs/profiled.md section 7): per-edge mass and stiffness, per-joint curvature.
+    latched : LatchedRod or dict {N: LatchedRod}, optional
+        The latched state(s) to start from instead of solving for them
+        (:func:`latched_states`): it depends on (K, beta, N, profiles) only, not on tau or
+        H, so a map shares it along tau.  Checked to be for this run's (K, beta, N,
+        profiles); the result is bit-identical to the run without it.
+    ledger : bool
+        Keep the energy ledger (``energy_error``, ``ledger()``); False skips its work
+        (nan energy_error, ledger columns nan), everything else is bit-identical.
     """
     if error_estimate:
         return _with_error_estimate(K, beta, tau, H, protocol, n_segments, dt=dt, t_max=t_max,
                                     flight=flight, t_flight_max=t_flight_max,
                                     frame_every=frame_every, thickness=thickness,
-                                    curvature=curvature)
+                                    curvature=curvature, latched=latched, ledger=ledger)
     K = check_positive("curvature_length", K)
     beta = check_positive("beta", beta)
     tau = check_nonnegative("tau", tau)
@@ -520,7 +564,9 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     frame_every = check_int("frame_every", frame_every, minimum=0)
     prot = resolve_protocol(protocol, tau)
     pname = getattr(prot, "kind", str(protocol))
-    st = latched_state(K, beta, n, thickness=thickness, curvature=curvature)
+    st = _shared_state(latched, K, beta, n, thickness, curvature)
+    if st is None:
+        st = latched_state(K, beta, n, thickness=thickness, curvature=curvature)
     ds = 1.0 / n
     ic = n // 2
     prof, m, kap_arr, B_arr, H_arr = _profile_arrays(n, K, H, thickness, curvature)
@@ -545,7 +591,7 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     n_done, event, ser, frames, _, _ = _run(x, z, vx, vz, m, ds, kap_arr, B_arr, g, H_arr, dt,
                                             fvals,
                                             st.latch_force, ic, True, n_max, 0, np.nan, np.nan,
-                                            frame_every)
+                                            frame_every, ledger)
     E0 = st.stored_energy
     nan = float("nan")
     times_c = tgrid[: n_done + 1]
@@ -553,6 +599,8 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     frame_t = dt * frame_every * np.arange(len(frames)) if frame_every else np.empty(0)
 
     def ledger_error(s):
+        if not ledger:
+            return nan
         tot = s[:, 4] + s[:, 5] + s[:, 6] + s[:, 7] - s[:, 8]
         return float(np.nanmax(np.abs(tot - E0)) / E0)
 
@@ -604,7 +652,7 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
         nf_done, fev, ser_f, frames_f, _, _ = _run(x, z, vx, vz, m, ds, kap_arr, B_arr, g,
                                                    H_arr, dt, zeros,
                                                    0.0, ic, False, nf, 1, np.nan, np.nan,
-                                                   frame_every)
+                                                   frame_every, ledger)
         ser_f = ser_f[: nf_done + 1].copy()
         ser_f[0, 0:2] = ser_c[n_done, 0:2]  # the first negative reaction sample
         # continue the ledger: offsets of dissipation and latch work from the contact phase
@@ -667,11 +715,12 @@ def richardson_error(*values: float) -> float:
 
 
 def _with_error_estimate(K, beta, tau, H, protocol, n_segments, *, dt, t_max, flight,
-                         t_flight_max, frame_every, thickness=(), curvature=()) -> NonlinearJump:
+                         t_flight_max, frame_every, thickness=(), curvature=(), latched=None,
+                         ledger=True) -> NonlinearJump:
     import dataclasses
 
     n = check_int("n_segments", n_segments, minimum=4)
-    prof = dict(thickness=thickness, curvature=curvature)
+    prof = dict(thickness=thickness, curvature=curvature, latched=latched, ledger=ledger)
     fine = nonlinear_jump(K, beta, tau, H, protocol, n, dt=dt, t_max=t_max, flight=flight,
                           t_flight_max=t_flight_max, frame_every=frame_every, **prof)
     top = 2 ** (ERROR_LEVELS - 1)

@@ -25,7 +25,7 @@ __all__ = ["integrate", "bending_energy", "bending_forces", "bending_energy_prof
            "bending_forces_profiled"]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _thomas(a, b, c, d, out):
     """Solve a tridiagonal system (sub a, diag b, super c, rhs d) into ``out``."""
     n = b.shape[0]
@@ -42,7 +42,7 @@ def _thomas(a, b, c, d, out):
         out[i] = dp[i] - cp[i] * out[i + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _free_end_rows(sa, sb, sc, rhs, n):
     """End rows of the tridiagonal contact system in flight: no end multiplier (identity rows)."""
     sb[0] = 1.0
@@ -53,7 +53,7 @@ def _free_end_rows(sa, sb, sc, rhs, n):
     rhs[n + 1] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def bending_energy(x, z, kappa, ds):
     """Discrete bending energy sum_j (phi_j - kappa ds)^2/(2 ds) [E I/l]."""
     n = x.shape[0] - 1
@@ -68,7 +68,7 @@ def bending_energy(x, z, kappa, ds):
     return 0.5 * e / ds
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def bending_forces(x, z, kappa, ds, fx, fz):
     """Add minus the gradient of the bending energy to (fx, fz)."""
     n = x.shape[0] - 1
@@ -95,7 +95,7 @@ def bending_forces(x, z, kappa, ds, fx, fz):
         fz[j - 1] -= cj * paz
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def bending_energy_profiled(x, z, kap, B, ds):
     """sum_j B_j (phi_j - kap_j ds)^2/(2 ds): per-joint stiffness and natural curvature
     (issue 12, docs/profiled.md; arrays of length N+1, entries 1..N-1 used)."""
@@ -111,7 +111,7 @@ def bending_energy_profiled(x, z, kap, B, ds):
     return 0.5 * e / ds
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def bending_forces_profiled(x, z, kap, B, ds, fx, fz):
     """Add minus the gradient of :func:`bending_energy_profiled` to (fx, fz)."""
     n = x.shape[0] - 1
@@ -136,7 +136,7 @@ def bending_forces_profiled(x, z, kap, B, ds, fx, fz):
         fz[j - 1] -= cj * paz
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _forces(x, z, m, kap, B, ds, g, latch, ic, fx, fz):
     n = x.shape[0] - 1
     for j in range(n + 1):
@@ -146,7 +146,7 @@ def _forces(x, z, m, kap, B, ds, g, latch, ic, fx, fz):
     bending_forces_profiled(x, z, kap, B, ds, fx, fz)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _tangents(x, z, tx, tz):
     n = x.shape[0] - 1
     for j in range(n + 1):
@@ -159,7 +159,7 @@ def _tangents(x, z, tx, tz):
         tz[j] = dz / r
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _drag_power(vx, vz, m, tx, tz, H):
     """Dissipated power sum_j m_j H_j v.(I - t t/2).v [E I/(l t0)] (H_j per node)."""
     p = 0.0
@@ -169,9 +169,9 @@ def _drag_power(vx, vz, m, tx, tz, H):
     return p
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contact,
-              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every):
+              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every, ledger=True):
     """Advance the rod with RATTLE until a stop event or ``n_max`` steps.
 
     Parameters
@@ -202,6 +202,10 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
     mu0_prev, mun_prev : float
         Velocity multipliers of the two contacts at the initial time (for the
         symmetric reaction estimate), nan if unknown.
+    ledger : bool
+        Compute the energy ledger (series columns 4-8: E_bend, E_grav, E_kin, E_diss,
+        W_latch); False leaves them NaN and skips that work (~10-20 % of a step; the
+        motion, reactions, V_com and z_com are bit-identical either way).
 
     Returns
     -------
@@ -246,12 +250,18 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
     cxx = np.empty(n + 1)
     cxz = np.empty(n + 1)
     czz = np.empty(n + 1)
+    # implicit-drag factors of the second half kick (constant: H and dt do not change)
+    an_ = np.empty(n + 1)
+    at_ = np.empty(n + 1)
+    for j in range(n + 1):
+        an_[j] = 1.0 / (1.0 + 0.5 * dt * H[j])
+        at_[j] = 1.0 / (1.0 + 0.25 * dt * H[j])
 
     _forces(x, z, m, kappa, B, ds, g, latch0 * fvals[0], ic, fx, fz)
     _tangents(x, z, tx, tz)
     ediss = 0.0
     wlatch = 0.0
-    pdrag = _drag_power(vx, vz, m, tx, tz, H)
+    pdrag = _drag_power(vx, vz, m, tx, tz, H) if ledger else 0.0
     mu0 = mu0_prev
     mun = mun_prev
     n_frame = 0
@@ -259,22 +269,24 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
     step = 0
     while True:
         # ---- energies and observables at time step*dt
-        ek = 0.0
-        eg = 0.0
         vcom = 0.0
         zcom = 0.0
         for j in range(n + 1):
-            ek += 0.5 * m[j] * (vx[j] * vx[j] + vz[j] * vz[j])
-            eg += m[j] * g * z[j]
             vcom += m[j] * vz[j]
             zcom += m[j] * z[j]
         series[step, 2] = vcom
         series[step, 3] = zcom
-        series[step, 4] = bending_energy_profiled(x, z, kappa, B, ds)
-        series[step, 5] = eg
-        series[step, 6] = ek
-        series[step, 7] = ediss
-        series[step, 8] = wlatch
+        if ledger:
+            ek = 0.0
+            eg = 0.0
+            for j in range(n + 1):
+                ek += 0.5 * m[j] * (vx[j] * vx[j] + vz[j] * vz[j])
+                eg += m[j] * g * z[j]
+            series[step, 4] = bending_energy_profiled(x, z, kappa, B, ds)
+            series[step, 5] = eg
+            series[step, 6] = ek
+            series[step, 7] = ediss
+            series[step, 8] = wlatch
         series[step, 9] = z[ic]
         if frame_every > 0 and step % frame_every == 0:
             for j in range(n + 1):
@@ -380,8 +392,8 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         _tangents(x, z, tx, tz)
         # ---- second half kick: implicit drag, velocity constraints
         for j in range(n + 1):
-            an = 1.0 / (1.0 + 0.5 * dt * H[j])
-            at = 1.0 / (1.0 + 0.25 * dt * H[j])
+            an = an_[j]
+            at = at_[j]
             s = 0.5 * dt * w[j]
             cxx[j] = s * (an + (at - an) * tx[j] * tx[j])
             cxz[j] = s * (at - an) * tx[j] * tz[j]
@@ -447,8 +459,9 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         if contact:
             mu0 = dl[0]
             mun = dl[n + 1]
-        pnew = _drag_power(vx, vz, m, tx, tz, H)
-        ediss += 0.5 * dt * (pdrag + pnew)
-        pdrag = pnew
+        if ledger:
+            pnew = _drag_power(vx, vz, m, tx, tz, H)
+            ediss += 0.5 * dt * (pdrag + pnew)
+            pdrag = pnew
         step += 1
     return step, event, series, frames[:n_frame], mu0, mun

@@ -67,3 +67,27 @@ def nonlinear_filmstrip(outdir: Path, quick: bool) -> list[Path]:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return [path]
+
+
+def linear_validity_markers() -> list[dict]:
+    """The paper's strip and larva for the linear-validity map: K from :mod:`lamsa.cases`;
+    tau None where the case gives no release time (both: the paper prints none)."""
+    from lamsa.cases import case
+
+    out = []
+    for name, label in (("strip", "strip"), ("larva", "larva")):
+        c = case(name)
+        tau_s = c.device.get("release_time", "0 s") if c.device else "0 s"
+        tau = None
+        if not str(tau_s).startswith("0.0 ") and not str(tau_s).startswith("0 "):
+            tau = float(str(tau_s).split()[0]) / (c.results["time_scale_ms"] * 1e-3)
+        out.append({"label": label, "K": float(c.results["curvature_length"]), "tau": tau})
+    return out
+
+
+def linear_validity_figure(ds):
+    """``lamsa phase --model nonlinear --plot``: the (K, tau) map of where the linear theory
+    is within 1 %, 5 %, 20 %, with the strip and the larva marked.  Returns (fig, ax)."""
+    from lamsa.plotting.nonlinear import plot_linear_validity
+
+    return plot_linear_validity(ds, markers=linear_validity_markers())

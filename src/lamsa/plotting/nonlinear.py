@@ -7,7 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_filmstrip", "plot_ledger", "plot_vs_linear", "animate_jump"]
+__all__ = ["plot_filmstrip", "plot_ledger", "plot_vs_linear", "animate_jump",
+           "plot_linear_validity", "VALIDITY_LEVELS"]
+
+#: the bands of the linear-validity map: |linear_error_percent| within 1 %, 5 %, 20 %
+VALIDITY_LEVELS = (1.0, 5.0, 20.0)
 
 
 def plot_filmstrip(result, n_shots: int = 8, ax=None):
@@ -121,4 +125,55 @@ def animate_jump(result, path, fps: int = 24):
         animation.FFMpegWriter(fps=fps)
     anim.save(path, writer=writer)
     plt.close(fig)
+    return fig, ax
+
+
+def plot_linear_validity(ds, markers=(), ax=None, levels=VALIDITY_LEVELS):
+    """Where the linear theory is within 1 %, 5 %, 20 % of the non-linear rod, over (K, tau).
+
+    ``ds``: a map of :func:`lamsa.nonlinear_map.nonlinear_map` (``linear_error_percent``
+    over (curvature, tau)).  ``markers``: dicts with ``label``, ``K`` and ``tau`` (None:
+    no source value, drawn as a vertical line at K); a K beyond the map is drawn as an
+    arrow at its edge.  Draws only; returns (fig, ax).
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    else:
+        fig = ax.figure
+    K = np.asarray(ds["curvature"].values, dtype=float)
+    tau = np.asarray(ds["tau"].values, dtype=float)
+    err = np.abs(np.asarray(ds["linear_error_percent"].values, dtype=float)).T  # (tau, K)
+    bounds = [0.0, *levels, np.inf]
+    colors = ["#1a9850", "#a6d96a", "#fee08b", "#d73027"][: len(bounds) - 1]
+    cmap = ListedColormap(colors).with_extremes(bad="0.85")
+    norm = BoundaryNorm([0.0, *levels, 1e300], cmap.N)
+    shown = np.ma.masked_invalid(np.minimum(err, 1e299))
+    mesh = ax.pcolormesh(K, tau, shown, cmap=cmap, norm=norm, shading="nearest")
+    if K.size > 1 and tau.size > 1:
+        ax.contour(K, tau, np.nan_to_num(err, nan=1e300), levels=list(levels), colors="k",
+                   linewidths=0.7)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$K = l\,|\kappa_0|$")
+    ax.set_ylabel(r"release time $\tau$")
+    cb = fig.colorbar(mesh, ax=ax, ticks=[0.0, *levels])
+    cb.set_label(r"|efficiency error of the linear theory| [%]")
+    kmax = float(K.max())
+    for m in markers:
+        k, t, label = float(m["K"]), m.get("tau"), str(m["label"])
+        if k > kmax:
+            ax.annotate(f"{label}: K = {k:.3g} (beyond the map) \u2192", xy=(1.0, 0.08),
+                        xycoords="axes fraction", ha="right", va="bottom", fontsize=8)
+        elif t is None:
+            ax.axvline(k, color="k", ls="--", lw=1.2)
+            ax.text(k, tau.max(), f" {label} (K = {k:.3g}; no \u03c4 given)", rotation=90,
+                    ha="right", va="top", fontsize=8)
+        else:
+            ax.plot([k], [t], "k*", ms=10)
+            ax.annotate(label, (k, t), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    beta, H = ds.attrs.get("beta"), ds.attrs.get("damping")
+    ax.set_title(f"linear theory vs non-linear rod, \u03b2 = {beta:g}, H = {H:g}, "
+                 f"N = {ds.attrs.get('n_segments')} (grey: no linear jump)", fontsize=9)
     return fig, ax
