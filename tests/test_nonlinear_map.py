@@ -135,3 +135,17 @@ def test_cli_curvature_needs_nonlinear_model(tmp_path, capsys):
     rc = main(["phase", "--curvature", "1", "--beta", "1", "--tau", "0.1", "--damping", "0",
                "-o", str(tmp_path / "x.nc"), "--quiet"])
     assert rc == 2 and "--model nonlinear" in capsys.readouterr().err
+
+
+def test_map_on_dask_equals_in_process():
+    distributed = pytest.importorskip("distributed")
+    kw = dict(beta=BETA, H=H, n_segments=16, error_estimate=False)
+    local = nonlinear_map([0.5, 2.0], [0.05], **kw)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            dist = nonlinear_map([0.5, 2.0], [0.05], client=client, **kw)
+    # exact: the same rows computed on another thread
+    np.testing.assert_array_equal(local["efficiency_percent"].values,
+                                  dist["efficiency_percent"].values)
+    np.testing.assert_array_equal(local["row_checksum"].values, dist["row_checksum"].values)

@@ -329,14 +329,23 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
                     gz += lam[n + 1]
                 xn[j] = xs[j] - h * w[j] * gx
                 zn[j] = zs[j] - h * w[j] * gz
+            # residual first: the converged pass (one of ~2 per step) needs no matrix
             res = 0.0
             for i in range(n):
                 Dx = xn[i + 1] - xn[i]
                 Dz = zn[i + 1] - zn[i]
                 gi = Dx * Dx + Dz * Dz - ds * ds
                 res = max(res, abs(gi) / (ds * ds))
+                rhs[i + 1] = -gi
+            if contact:
+                res = max(res, abs(zn[0]) / ds, abs(zn[n]) / ds)
+            if res < newton_tol:
+                ok = True
+                break
+            for i in range(n):
+                Dx = xn[i + 1] - xn[i]
+                Dz = zn[i + 1] - zn[i]
                 k = i + 1
-                rhs[k] = -gi
                 sb[k] = -4.0 * h * (w[i] + w[i + 1]) * (Dx * dxe[i] + Dz * dze[i])
                 sc[k] = 4.0 * h * w[i + 1] * (Dx * dxe[i + 1] + Dz * dze[i + 1]) if i < n - 1 else 0.0
                 sa[k] = 4.0 * h * w[i] * (Dx * dxe[i - 1] + Dz * dze[i - 1]) if i > 0 else 0.0
@@ -351,14 +360,10 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
                 rhs[n + 1] = -zn[n]
                 sb[n + 1] = -h * w[n]
                 sa[n + 1] = -2.0 * h * w[n] * dze[n - 1]
-                res = max(res, abs(zn[0]) / ds, abs(zn[n]) / ds)
             else:
                 _free_end_rows(sa, sb, sc, rhs, n)
             sa[0] = 0.0
             sc[n + 1] = 0.0
-            if res < newton_tol:
-                ok = True
-                break
             _thomas(sa, sb, sc, rhs, dl)
             for k in range(nc):
                 lam[k] += dl[k]
