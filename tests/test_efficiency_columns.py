@@ -149,3 +149,49 @@ def test_bad_input_names_the_parameter():
         efficiency_curves([-1.0], H_SI, [0.1, 0.2])
     with pytest.raises(ValueError, match="tau"):
         efficiency_curves([1.0], H_SI, [-0.1, 0.2])
+
+
+def test_compiled_setup_equals_solve_column_on_random_columns():
+    # column_roots (modal set-up compiled, one stretch of the march) against solve_column
+    # (ModalSeries in Python, the full march with certificates and fall-backs): wherever
+    # column_roots answers, every beta lifts off in both and the T_jump agree within the
+    # sum of the certified bracket widths
+    from lamsa.core.shell.column_roots import column_roots
+    from lamsa.core.shell.sweep_kernels import solve_column
+
+    rng = np.random.default_rng(17)  # fixed seed: the same 40 columns in every run
+    answered = 0
+    for k in range(40):
+        tau, H = 10 ** rng.uniform(-3, 1), 10 ** rng.uniform(-2, 1.2)
+        betas = 10 ** rng.uniform(-0.9, 2, int(rng.integers(1, 4)))
+        sign = 1 if k % 5 == 0 else -1
+        fast = column_roots(tau, H, betas, sign)
+        if fast is None:
+            continue
+        answered += 1
+        tj, te, V, E = fast
+        c = solve_column(tau, H, betas, sign)
+        assert c.jumped.all() and c.certified.all(), (tau, H, betas)
+        assert np.all(np.abs(tj - c.t_jump) <= te + c.t_jump_error), (tau, H, betas)
+        # E from V(T_jump): the same T_jump to ~1e-10 of the bracket here, so E agrees to
+        # 1e-9 relative, up to V ~ 1e-13 rounding where the lift-off is at T = 0 (abs 1e-20 %)
+        np.testing.assert_allclose(E, c.efficiency_percent, rtol=1e-9, atol=1e-20)
+    assert answered >= 15  # most random columns are plain lift-offs (measured: 30 of 40)
+
+
+@pytest.mark.parametrize("beta,H", [(10.0, H_SI), (1.0, 2.0)])
+def test_vectorised_scan_keeps_the_predicted_pessimal_taus(beta, H):
+    # the scan of the re-derived eq:pessimal is vectorised; its roots are still polished
+    # by the scalar minimum, so on the same brackets they are the same numbers
+    for k in (0, 2):
+        T = eff.pessimal_times(H, k)
+
+        def fun(t, T=T):
+            return eff._R1_min_near(T, beta, t, H, -1)
+
+        def scan(ts, T=T):
+            return eff._R1_min_near_many(T, beta, ts, H, -1)
+
+        old = eff._roots_in_tau(fun, 1e-3, 3.0, n=60)
+        new = eff._roots_in_tau(fun, 1e-3, 3.0, n=60, scan=scan)
+        assert new == old

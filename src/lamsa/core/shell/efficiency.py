@@ -511,10 +511,21 @@ def _paper_R(tau: float, beta: float, H: float, T: float, sign: int) -> float:
     return 0.5 / beta - F0 * (osc + math.exp(-T / tau) * quasistatic_factor_paper(tau, H))
 
 
-def _roots_in_tau(fun, tau_min: float, tau_max: float, n: int = 400) -> list[float]:
-    """Roots where fun goes from < 0 to > 0 as tau grows: the dip stops reaching zero."""
+def _roots_in_tau(fun, tau_min: float, tau_max: float, n: int = 400,
+                  scan=None) -> list[float]:
+    """Roots where fun goes from < 0 to > 0 as tau grows: the dip stops reaching zero.
+
+    ``scan`` (optional) evaluates fun on the whole scan grid at once (a vectorised
+    pre-filter): only the brackets it shows are checked with ``fun`` itself, which also
+    polishes the roots, so the roots are those of ``fun`` on the same brackets."""
     grid = np.geomspace(tau_min, tau_max, n)
-    vals = np.array([fun(t) for t in grid])
+    if scan is None:
+        vals = np.array([fun(t) for t in grid])
+    else:
+        pre = np.asarray(scan(grid), dtype=float)
+        vals = np.full(n, np.nan)
+        for i in np.flatnonzero((pre[:-1] < 0) & (pre[1:] > 0)):
+            vals[i], vals[i + 1] = fun(grid[i]), fun(grid[i + 1])
     roots = []
     for i in range(n - 1):
         if np.isfinite(vals[i]) and np.isfinite(vals[i + 1]) and vals[i] < 0 < vals[i + 1]:
@@ -546,6 +557,51 @@ def pessimal_tau_paper(beta: float, H: float, k: int = 0, *, sign: int = -1,
     T = pessimal_times(H, k)
     lo, hi = _tau_range(H, tau_max)
     return _roots_in_tau(lambda t: _paper_R(t, beta, H, T, sign), lo, hi)
+
+
+def _R1_min_near_many(T0: float, beta: float, taus, H: float, sign: int) -> np.ndarray:
+    """min of R1(T) over the window of :func:`_R1_min_near`, for many tau at once.
+
+    The vectorised scan of :func:`_pessimal_rederived` (the roots are then polished with
+    :func:`_R1_min_near` itself): 129 samples over the window, then Newton steps on
+    R1'(T) = 0 from the smallest sample, kept inside its neighbouring samples, with
+    R1^(k)(T) = delta_k0/(2 beta) - F0 [K' (-1/tau)^k e^{-T/tau} + (2/pi) Re(C s^k e^{sT})],
+    s = -H/2 + i w1, C = a1 - i b1/w1 (:func:`reaction_first_mode`)."""
+    taus = np.asarray(taus, dtype=float)
+    w1 = math.sqrt(math.pi**4 - 0.25 * H * H)
+    half = 0.5 * math.pi / w1
+    lo, hi = max(T0 - half, 1e-9), T0 + half
+    F0 = latch_force(beta, sign)
+    lam = math.pi**4
+    D = 1.0 - H * taus + lam * taus * taus
+    a = (1.0 - H * taus) / D
+    b = lam * taus / D + 0.5 * H * a
+    Kp = np.array([quasistatic_factor_paper(t, H) if H * t < 1 else quasistatic_factor(t, H)
+                   for t in taus])
+    C = (a - 1j * b / w1)[:, None]
+    s = -0.5 * H + 1j * w1
+    tc = taus[:, None]
+    Kc = Kp[:, None]
+
+    def deriv(T, k):
+        rel = Kc * (-1.0 / tc) ** k * np.exp(-T / tc)
+        osc = (2.0 / math.pi) * np.real(C * s**k * np.exp(s * T))
+        return (0.5 / beta if k == 0 else 0.0) - F0 * (rel + osc)
+
+    T = np.broadcast_to(np.linspace(lo, hi, 129), (taus.size, 129))
+    v = deriv(T, 0)
+    i = np.argmin(v, axis=1)
+    rows = np.arange(taus.size)
+    best = v[rows, i]
+    t = T[rows, i][:, None]
+    tl = T[rows, np.maximum(i - 1, 0)][:, None]
+    th = T[rows, np.minimum(i + 1, 128)][:, None]
+    for _ in range(8):
+        d1, d2 = deriv(t, 1), deriv(t, 2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(d2 > 0, d1 / d2, 0.0)
+        t = np.clip(t - step, tl, th)
+    return np.minimum(best, deriv(t, 0)[:, 0])
 
 
 def _R1_min_near(T0: float, beta: float, tau: float, H: float, sign: int) -> float:
@@ -597,6 +653,11 @@ def _pessimal_rederived(beta, H, k, sign, at, lo, hi, n):
     elif at == "minimum":
         def fun(t):
             return _R1_min_near(T, beta, t, H, sign)
+
+        def scan(ts):
+            return _R1_min_near_many(T, beta, ts, H, sign)
+
+        return _roots_in_tau(fun, lo, hi, n=n, scan=scan) if lo < hi else []
     else:
         raise ValueError(f"at must be 'minimum' or 'fixed', got {at!r}")
     return _roots_in_tau(fun, lo, hi, n=n) if lo < hi else []

@@ -28,6 +28,8 @@ from typing import Callable
 
 import numpy as np
 
+from .. import limits
+from .column_roots import column_roots
 from .efficiency import (
     DEFAULT_TAU_RTOL,
     TAU0_REFINE_MIN,
@@ -56,12 +58,25 @@ def column_points(tau: float, H: float, beta, sign: int = -1, modes="converged",
     points the march cannot settle are re-solved by :func:`jump` inside the column.
     """
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
+    rtol = limits.check_range("rtol", rtol, limits.RTOL_MIN, limits.RTOL_MAX)
+    if isinstance(modes, str) and modes == "converged" and _in_range(beta, tau, H):
+        fast = column_roots(float(tau), float(H), beta, sign, rtol)
+        if fast is not None:  # every beta lifts off, certified, in the first stretch
+            tj, te, V, eff = fast
+            return [EfficiencyPoint(float(tau), True, float(tj[i]), float(V[i]), float(eff[i]),
+                                    True, 0, float(te[i])) for i in range(beta.size)]
     c = solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol)
     V = c.takeoff_velocity
     return [EfficiencyPoint(float(tau), bool(c.jumped[i]), float(c.t_jump[i]), float(V[i]),
                             float(c.efficiency_percent[i]), bool(c.certified[i]),
                             0 if c.certified[i] else 1, float(c.t_jump_error[i]))
             for i in range(beta.size)]
+
+
+def _in_range(beta, tau, H) -> bool:
+    """The groups lie in the model's range (else solve_column raises, naming them)."""
+    return bool(np.all((beta >= limits.BETA_MIN) & (beta <= limits.BETA_MAX))
+                and limits.TAU_MIN <= tau <= limits.TAU_MAX and 0 <= H <= limits.H_MAX)
 
 
 class _Curve:
