@@ -59,7 +59,9 @@ def main(argv=None) -> int:
     print(f"load average before: {os.getloadavg()[0]:.2f} ({os.cpu_count()} CPUs)")
     run_once(cmd)  # warm the numba cache of this checkout (compiles on a first run)
     w_new, c_new, new = best(cmd, a.repeat)
-    w_old, c_old, old = best([*cmd, "--method", "jump"], a.repeat)
+    # the reference path under a generous cost limit: its own budget (each point costed as
+    # the dearest, docs/limits.md) would otherwise stop its refinement early
+    w_old, c_old, old = best([*cmd, "--method", "jump", "--max-cost", "3600"], a.repeat)
     print(f"load average after:  {os.getloadavg()[0]:.2f}")
     print(f"{'path':<26s} {'wall [s]':>9s} {'CPU [s]':>9s}")
     print(f"{'--method jump (before)':<26s} {w_old:9.2f} {c_old:9.2f}")

@@ -96,3 +96,26 @@ def test_no_refine_returns_exactly_the_grid(capsys, method):
     expected = [0.1 + k * (3 - 0.1) / 9 for k in range(10)]
     assert out[0]["tau"] == pytest.approx(expected, rel=1e-12)
     assert len(out[0]["tau"]) == 10
+
+
+def test_grid_over_the_cost_limit_is_refused_up_front(capsys):
+    # 30 x 30 curves of 1000 tau from 1e-5: refused at once with the estimate and the limit
+    rc = main(["efficiency", "--beta", "0.1:100:30", "--damping", "0.1:30:30",
+               "--tau", "1e-5:1e4:1000:log"])
+    assert rc == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--max-cost" in err and "estimated at" in err
+
+
+@pytest.mark.slow
+def test_issue17_small_tau_multi_curve_run_is_bounded(capsys):
+    # issue 17: took > 200 s; now the column path (over-damped H = 1e4 by jump() within
+    # the column) and the cost budget bound it; a few seconds measured (docs/efficiency.md)
+    import time
+
+    t0 = time.process_time()
+    out = _run_json(capsys, "--beta", "1e-6,30", "--damping", "0.1,1e4",
+                    "--tau", "1e-5:0.5:4:log")
+    assert len(out) == 4
+    # a CPU-time bound, not a speed goal: 120 s is the issue's bound for any accepted input
+    assert time.process_time() - t0 < 120

@@ -195,3 +195,28 @@ def test_vectorised_scan_keeps_the_predicted_pessimal_taus(beta, H):
         old = eff._roots_in_tau(fun, 1e-3, 3.0, n=60)
         new = eff._roots_in_tau(fun, 1e-3, 3.0, n=60, scan=scan)
         assert new == old
+
+
+def test_cost_budget_stops_the_refinement():
+    from lamsa.core.shell.efficiency_columns import CostBudget
+    from lamsa.core.shell.efficiency_cost import column_cost
+
+    taus = np.linspace(0.3, 0.9, 4)
+    grid = sum(column_cost(float(t), H_SI, 1) for t in taus)
+    budget = CostBudget(grid + 5 * column_cost(0.3, H_SI, 1))  # the grid and ~5 columns more
+    (c,) = efficiency_curves([10.0], H_SI, taus, budget=budget)
+    assert c.status == 1 and "cost budget" in c.message
+    assert budget.spent <= budget.limit
+    assert 4 < c.tau.size <= 4 + 6  # 5 columns and rounding of the per-column cost
+
+
+def test_cost_model_is_pure_python_and_monotone_in_modes():
+    # the CLI estimates a run's cost before numpy is imported: math only
+    import lamsa.core.shell.efficiency_cost as ec
+
+    src = open(ec.__file__).read()
+    assert "import numpy" not in src and "numba" not in src
+    # fewer modes are cheaper: the cost falls as tau grows from 1e-5 to 1 (then rises
+    # slowly with the length of the march)
+    costs = [ec.column_cost(t, H_SI, 2) for t in (1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0)]
+    assert costs == sorted(costs, reverse=True)

@@ -14,6 +14,7 @@ from . import _limits as L
 from ._common import (
     Progress,
     UserError,
+    _axis_spec,
     add_output,
     axis_size,
     count,
@@ -56,6 +57,11 @@ def register(sub) -> None:
                    help="'columns' (default): the column solver, one march per (tau, H) "
                         "shared by every beta; 'jump': one jump() solve per point (the "
                         "reference path, ~10x slower; docs/efficiency.md)")
+    p.add_argument("--max-cost", type=real(1.0, L.EFFICIENCY_COST_CEILING_S),
+                   default=L.EFFICIENCY_COST_MAX_S, metavar="SECONDS",
+                   help="modelled CPU seconds the run may take (default "
+                        f"{L.EFFICIENCY_COST_MAX_S:g}): a larger initial grid is refused "
+                        "before any work, the refinement stops at it (docs/limits.md)")
     p.add_argument("--no-refine", action="store_true",
                    help="evaluate the given grid only (pessimal tau: the grid's local minima)")
     p.add_argument("--json", action="store_true", help="print a JSON list, one object per curve")
@@ -71,6 +77,31 @@ def validate(args) -> None:
     if n > L.EFFICIENCY_CURVES_MAX:
         raise UserError(f"--beta x --damping: {n} curves exceed the limit "
                         f"{L.EFFICIENCY_CURVES_MAX} (docs/limits.md)")
+    from lamsa.core.shell.efficiency_cost import grid_cost
+
+    taus = [t for t in axis_values(args.tau) if t > 0]  # tau = 0: its own limit (compute)
+    rtol = 1e-6 if args.rtol is None else args.rtol
+    est = grid_cost(taus, axis_values(args.damping), axis_size(args.beta), rtol,
+                    getattr(args, "method", "columns"))
+    if est > args.max_cost:
+        raise UserError(f"--tau x --beta x --damping: the initial grid alone is estimated at "
+                        f"{est:.3g} s of computing, over the limit --max-cost "
+                        f"{args.max_cost:g} s (docs/limits.md); use fewer or larger tau, fewer "
+                        f"curves, or raise --max-cost")
+
+
+def axis_values(text: str) -> list[float]:
+    """The values of an axis that :func:`axis_type` accepted, in pure Python (no numpy)."""
+    spec = _axis_spec("", text, False, -math.inf, math.inf, True, L.AXIS_POINTS_MAX, "")
+    if spec[0] == "list":
+        return [float(v) for v in spec[1]]
+    _, a, b, n, log = spec
+    if n == 1:
+        return [a]
+    if log:
+        la, lb = math.log10(a), math.log10(b)
+        return [a] + [10 ** (la + (lb - la) * k / (n - 1)) for k in range(1, n - 1)] + [b]
+    return [a + (b - a) * k / (n - 1) for k in range(n)]
 
 
 def _grid_minima(c) -> list[float]:
@@ -114,14 +145,30 @@ def compute(args):
               "t_jump_tol": float("inf"), "tau_rtol": 1.0}
     common = dict(sign=args.curvature_sign, modes=args.modes, rtol=rtol,
                   max_evaluations=max(args.max_evaluations, len(taus)), **kw)
+    from lamsa.core.shell.efficiency_columns import CostBudget
+    from lamsa.core.shell.efficiency_cost import column_cost
+
+    budget = CostBudget(float(args.max_cost))
+    n_left = [n_curves]
     out = []
     bar = Progress(len(Hs) * len(betas), "efficiency curves", progress_enabled(args))
 
     def curves_at(H):
         if args.method == "jump":
+            # the reference path has no cost budget of its own: its evaluation budget is
+            # capped so that the points of this curve, each costed as the dearest one
+            # (tau at either end of the grid), fit this curve's share of what is left
+            per_point = max(column_cost(float(t), float(H), 1, rtol, "jump")
+                            for t in (taus.min(), taus.max()))
             for beta in betas:
                 bar.describe(f"efficiency curve beta={beta:g} H={H:g}")
-                yield float(beta), efficiency_curve(float(beta), float(H), taus, **common)
+                share = max(0.0, budget.limit - budget.spent) / max(n_left[0], 1)
+                n_max = max(len(taus), min(common["max_evaluations"], int(share / per_point)))
+                c = efficiency_curve(float(beta), float(H), taus,
+                                     **{**common, "max_evaluations": n_max})
+                budget.spent += c.n_evaluations * per_point
+                n_left[0] -= 1
+                yield float(beta), c
             return
         from lamsa.core.shell.efficiency_columns import efficiency_curves
 
@@ -129,7 +176,9 @@ def compute(args):
             bar.describe(f"efficiency curves H={H:g}: refinement round {rnd}, "
                          f"{n_columns} columns solved")
 
-        cs = efficiency_curves(betas, float(H), taus, on_round=on_round, **common)
+        cs = efficiency_curves(betas, float(H), taus, on_round=on_round, budget=budget,
+                               **common)
+        n_left[0] -= len(betas)
         yield from zip((float(b) for b in betas), cs)
 
     for H in Hs:

@@ -48,6 +48,13 @@ EFFICIENCY_CURVES_MAX = 1_000
 #: instantaneous-release solve, ~20-35 s on a 2-core machine (the fuzz found 12 such curves
 #: running for minutes)
 EFFICIENCY_TAU0_CURVES_MAX = 1
+#: modelled CPU seconds of one `lamsa efficiency` run (lamsa.core.shell.efficiency_cost, an
+#: over-estimate on one core of the 2-core reference machine): a larger initial grid is
+#: refused before any work and the refinement stops at it, so every accepted run ends in
+#: bounded time (the issue-17 run of 1e-6,30 x 0.1,1e4 x 1e-5..0.5 took > 200 s before)
+EFFICIENCY_COST_MAX_S = 60.0
+#: the most `--max-cost` may ask for: a day
+EFFICIENCY_COST_CEILING_S = 86_400.0
 #: jump() solves per efficiency curve: 1e6 solves at ~1 ms is a quarter of an hour per curve
 EVALUATIONS_MAX = 1_000_000
 #: log-spaced tau scan points of `boundary`: one column solve each, for every beta

@@ -24,6 +24,7 @@ the certified bounds of the two solvers (tests/test_efficiency_columns.py).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -42,10 +43,22 @@ from .efficiency import (
     _rel_width,
     _split,
 )
+from .efficiency_cost import column_cost
 from .jump import DEFAULT_RTOL
 from .sweep_kernels import solve_column
 
-__all__ = ["column_points", "efficiency_curves"]
+__all__ = ["column_points", "efficiency_curves", "column_cost", "CostBudget"]
+
+@dataclass
+class CostBudget:
+    """Modelled seconds (:func:`column_cost`) a run may spend; ``spent`` grows as it goes.
+
+    Beyond the paper.  :func:`efficiency_curves` stops refining (status 1) before a column
+    would take ``spent`` past ``limit``; the initial grid is always solved (the caller
+    refuses a grid whose estimate is over the limit before any work)."""
+
+    limit: float
+    spent: float = 0.0
 
 
 def column_points(tau: float, H: float, beta, sign: int = -1, modes="converged",
@@ -142,6 +155,7 @@ def efficiency_curves(
     min_rel_width: float = 1e-2,
     max_evaluations: int = 4000,
     on_round: Callable[[int, int], None] | None = None,
+    budget: CostBudget | None = None,
 ) -> list[EfficiencyCurve]:
     """Efficiency against tau for every beta at one damping H (beyond the paper).
 
@@ -162,6 +176,9 @@ def efficiency_curves(
     on_round : callable, optional
         Called as ``on_round(round, n_columns)`` after every round of column solves
         (progress displays).
+    budget : CostBudget, optional
+        A bound on the modelled cost (:func:`column_cost`): the refinement stops, with
+        status 1 on every curve still refining, before it would be exceeded.
 
     Returns
     -------
@@ -178,16 +195,23 @@ def efficiency_curves(
     curves = [_Curve(crit, max_evaluations) for _ in betas]
     n_columns = 0
 
-    def solve(requests: dict[float, list[int]]) -> None:
+    def solve(requests: dict[float, list[int]], bounded: bool = True) -> bool:
+        """Solve the requested columns; False if the cost budget stopped it first."""
         nonlocal n_columns
         for t in sorted(requests):
             who = requests[t]
+            if budget is not None:
+                cost = column_cost(t, H, len(who), rtol)
+                if bounded and budget.spent + cost > budget.limit:
+                    return False
+                budget.spent += cost
             pts = column_points(t, H, betas[who], sign, modes, rtol)
             n_columns += 1
             for i, p in zip(who, pts):
                 curves[i].pts[t] = p
+        return True
 
-    solve({float(t): list(range(betas.size)) for t in taus})
+    solve({float(t): list(range(betas.size)) for t in taus}, bounded=False)
     for c in curves:
         c.start()
     rnd = 0
@@ -203,7 +227,13 @@ def efficiency_curves(
             plans.append(splits)
         if not any(plans):
             break
-        solve(requests)
+        if not solve(requests):
+            msg = (f"cost budget ({budget.limit:g} s modelled) ran out; curve not fully "
+                   "refined")
+            for c, splits in zip(curves, plans):
+                if splits and not c.status:
+                    c.status, c.message = 1, msg
+            break
         for c, splits in zip(curves, plans):
             c.after(splits)
         rnd += 1

@@ -1,0 +1,72 @@
+"""A cost model of the efficiency curves, for the limits of ``lamsa efficiency`` (beyond the paper).
+
+Pure Python (math only), so the command line can estimate a run's cost before it imports
+anything heavy (docs/limits.md).  The model is meant to over-estimate, not to predict.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..limits import SERIES_MODES_MAX
+
+__all__ = ["column_cost", "grid_cost", "COST_PER_CURVE_S"]
+
+# A cost model of one column solve, for the limits of `lamsa efficiency` (docs/limits.md):
+# CPU seconds measured on one core of the 2-core reference machine (docs/efficiency.md),
+# rounded up.  The 'converged' policy needs N ~ (pi^3 tau rtol)^(-1/2) modes and the march
+# costs a few microseconds per mode and step near the root; a long release (tau >> 1)
+# marches for ~tau log(1/q); over-damped columns (H >= 2 pi^2) are solved by jump(), beta by
+# beta (measured 0.05-0.1 s at tau 1e-3..10, 1.5 s at 1e-5 and 0.9 s at tau = 100, H = 1e4).
+#: fixed cost of a column [s]
+COST_COLUMN_S = 3e-3
+#: per mode of the series [s]
+COST_PER_MODE_S = 4e-6
+#: per unit of tau (the length of the march) [s]
+COST_PER_TAU_S = 5e-5
+#: jump() per beta in an over-damped column: fixed, per mode, per unit of tau [s]
+COST_JUMP_S, COST_JUMP_PER_MODE_S, COST_JUMP_PER_TAU_S = 0.05, 2.5e-5, 5e-3
+#: one jump() solve of the reference path (--method jump), under-damped: its certified
+#: lift-off costs ~ N^2 (measured 15 s at N = 6e4, tau = 1e-5; 2.1 s at 1.9e4; 0.2 s at 6e3):
+#: fixed, per mode squared, per unit of tau [s]
+COST_POINT_S, COST_POINT_PER_MODE2_S, COST_POINT_PER_TAU_S = 0.1, 5e-9, 5e-3
+#: the instantaneous release (tau = 0): the filtered series, ~20-35 s a beta (docs/limits.md)
+COST_TAU0_S = 35.0
+
+
+#: per curve: the pessimal search (smooth minima) and the re-derived predictions [s]
+COST_PER_CURVE_S = 0.2
+#: rtol of the cost model when none is given (jump.DEFAULT_RTOL, not imported: pure Python)
+_RTOL = 1e-6
+
+
+def column_cost(tau: float, H: float, n_beta: int, rtol: float = _RTOL,
+                method: str = "columns") -> float:
+    """Modelled CPU seconds of one column solve of ``n_beta`` betas at (tau, H).
+
+    ``method='jump'``: the reference path, one jump() solve per beta and point (costed as
+    an over-damped column).  Beyond the paper (constants above)."""
+    if tau <= 0:
+        return COST_TAU0_S * n_beta
+    n = min(math.sqrt(1.0 / (math.pi**3 * tau * rtol)), float(SERIES_MODES_MAX))
+    over = n_beta * (COST_JUMP_S + COST_JUMP_PER_MODE_S * n + COST_JUMP_PER_TAU_S * tau)
+    if method == "jump":
+        point = COST_POINT_S + COST_POINT_PER_MODE2_S * n * n + COST_POINT_PER_TAU_S * tau
+        return max(over, n_beta * point)
+    if H * H / 4.0 >= math.pi**4:
+        return over
+    return COST_COLUMN_S + COST_PER_MODE_S * n + COST_PER_TAU_S * tau
+
+
+def grid_cost(taus, Hs, n_beta: int, rtol: float = _RTOL, method: str = "columns") -> float:
+    """Modelled CPU seconds of the initial grid (every tau x every H, all betas) plus the
+    per-curve work: the estimate a run is refused on (docs/limits.md)."""
+    taus = [float(t) for t in taus]
+    total = 0.0
+    cache: dict[bool, float] = {}
+    for H in Hs:
+        over = method == "jump" or float(H) ** 2 / 4.0 >= math.pi**4
+        if over not in cache:
+            cache[over] = sum(column_cost(t, float(H), n_beta, rtol, method) for t in taus)
+        total += cache[over]
+    return total + COST_PER_CURVE_S * n_beta * len(list(Hs))
