@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lamsa.design import design_profile, optimise
+from lamsa.designer import design_profile, optimise
 
 
 def test_optimise_finds_closed_form_constrained_optimum():
@@ -52,3 +52,139 @@ def test_optimise_never_returns_a_too_thin_profile():
     x, fx, _ = optimise(lambda x: -((x[0] - 0.9) ** 2), [(-0.95, 0.95)], feasible, seed=2)
     assert Profile((float(x[0]),)).min_thickness >= 0.5
     assert x[0] == pytest.approx(0.5, abs=2e-3)  # the kink of the constraint: see above
+
+
+# ------------------------------------------------------------------ the physical designer
+import json  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import lamsa  # noqa: E402
+from lamsa.designer import design_figure_data, parse_bounds, parse_constraint  # noqa: E402
+from lamsa.device import Device  # noqa: E402
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+PET = dict(length="5 cm", width="1 cm", thickness="0.25 mm", radius_of_curvature="30 cm",
+           modulus="4 GPa", density="1380 kg/m^3", release_time="1 ms", damping=0.1)
+
+
+def _EI_mu(h=0.25e-3, w=0.01, E=4e9, rho=1380.0):
+    return E * w * h**3 / 12, rho * w * h
+
+
+def test_design_radius_under_latch_force_limit_closed_form():
+    # With a uniform strip F0 = -6 + 5/(8 beta) (SI eq:discont_3rd_deriv, arch), so the latch
+    # force |F0| EI kappa0/l = 6 EI/(R l) - 5 mu g l/8 decreases with the radius R, and the
+    # height (~ kappa0^2) grows as R falls: the optimum sits on the limit, at
+    # R* = 6 EI / (l (F + 5 mu g l/8)).
+    EI, mu = _EI_mu()
+    l, g = 0.05, 9.81
+    R_star = 0.2
+    F = 6 * EI / (R_star * l) - 5 * mu * g * l / 8
+    res = lamsa.design(Device(**PET), "jump_height", ("radius",), bounds={"radius": ("5 cm", "60 cm")},
+                       constraints=[f"latch_force<={F!r} N"], model="linear", maxiter=6,
+                       popsize=5)
+    R = res.optimum["radius_m"]
+    # the polish stops within xatol = 1e-4 (in ln R) of a kink of the objective (the
+    # constraint): 1e-3 relative leaves room for it
+    assert R == pytest.approx(R_star, rel=1e-3)
+    assert R >= R_star * (1 - 1e-12)  # never on the infeasible side
+    assert abs(res.answer_optimum["latch_force_N"]) <= F
+    assert any(a.startswith("latch_force") for a in res.active_constraints)
+    assert res.objective_optimum > res.objective_start and res.gain > 0
+    # independent check of the constraint through the device layer (jump() + units)
+    pred = res.optimal_device.predict(model="linear")
+    assert pred.latch_force_N <= F * (1 + 1e-12)  # same formula by another path: rounding
+    assert pred.jump_height_m == pytest.approx(res.objective_optimum, rel=1e-6)  # 2 solvers
+
+
+def test_design_fixed_mass_and_energy_never_violated():
+    d = Device(**PET)
+    m0 = 1380 * 0.01 * 0.25e-3 * 0.05
+    res = lamsa.design(d, "jump_height", "thickness,length,radius",
+                       constraints=["mass", "energy<=2e-5 J"], model="linear", maxiter=4,
+                       popsize=4)
+    opt = res.answer_optimum
+    # the mass is eliminated exactly (thickness = m/(rho w l)): rounding only
+    assert opt["mass_kg"] == pytest.approx(m0, rel=1e-12)
+    assert opt["stored_energy_J"] <= 2e-5
+    assert res.objective_optimum >= res.objective_start  # the start is feasible and evaluated
+    # every candidate the search kept is feasible: re-evaluate the optimum from its device
+    pred = res.optimal_device.predict(model="linear")
+    assert pred.stored_energy_J <= 2e-5 * (1 + 1e-12)  # another path to the same formula
+
+
+def test_design_thickness_profile_respects_thinnest_point():
+    d = Device(**dict(PET, radius_of_curvature="10 cm"))
+    res = lamsa.design(d, "efficiency", ("thickness_profile",), constraints=["thickness>=0.2mm"],
+                       n_coefficients=1, bounds={"thickness_profile": (-0.6, 0.6)},
+                       model="linear", maxiter=3, popsize=4)
+    b = res.optimum["thickness_profile"]
+    from lamsa.core.shell.profiled import Profile
+
+    assert 0.25e-3 * Profile(tuple(b)).min_thickness >= 0.2e-3
+    assert res.answer_optimum["min_thickness_m"] >= 0.2e-3
+    assert res.objective_optimum >= res.objective_start - 1e-9
+    data = design_figure_data(res)
+    for key in ("start", "optimum"):
+        o = data[key]["outline"]
+        # drawn to scale: the centre line spans about the chord of a 5 cm arc, faces 2 h/2 apart
+        assert 0.045 < o["x"][-1] - o["x"][0] < 0.05
+        assert np.all(np.isfinite(data[key]["objective_vs_release_time"])
+                      | np.isnan(data[key]["objective_vs_release_time"]))
+        assert data[key]["reaction"]["R_N"].size == data[key]["reaction"]["t_s"].size
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("latch_force<=2", "quantity in N"), ("latch_force>=2N", "'<='"), ("energy<=5 m", "J"),
+    ("speed<=1m/s", "unknown quantity"), ("thickness>=-1mm", "> 0"), ("energy", "limit"),
+])
+def test_parse_constraint_refuses(text, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        parse_constraint(text)
+
+
+def test_parse_constraint_and_bounds_units():
+    c = parse_constraint("energy<=5mJ")
+    assert (c.name, c.op, c.value) == ("energy", "<=", pytest.approx(5e-3, rel=1e-15))
+    assert parse_constraint("latch_force<=2N").value == 2.0
+    assert parse_constraint("mass").value is None
+    b = parse_bounds("thickness=0.1mm:0.5mm,thickness_profile=-0.4:0.4")
+    assert b["thickness"] == (pytest.approx(1e-4), pytest.approx(5e-4))
+    assert b["thickness_profile"] == (-0.4, 0.4)
+    for bad in ("thickness=1:2", "radius=5cm", "length=2cm:1cm", "foo=1:2"):
+        with pytest.raises(ValueError):
+            parse_bounds(bad)
+
+
+def test_cli_design_json_and_plot(tmp_path, capsys):
+    from lamsa.cli import main
+
+    out = tmp_path / "design.png"
+    assert main(["design", str(EXAMPLES / "pet_strip.toml"), "--objective", "efficiency",
+                 "--vary", "radius,release_time", "--constraint", "latch_force<=0.04N",
+                 "--model", "linear", "--maxiter", "3", "--popsize", "4", "--json",
+                 "--plot", str(out)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ("objective", "model", "optimum", "start", "objective_optimum", "objective_start",
+                "gain", "active_constraints", "sensitivity", "constraints", "bounds",
+                "optimal_device", "answers"):
+        assert key in d, key
+    assert d["objective"] == "efficiency" and d["model"] == "linear"
+    assert set(d["sensitivity"]) == {"d_objective_d_ln_radius", "d_objective_d_ln_release_time"}
+    assert abs(d["answers"]["optimum"]["latch_force_N"]) <= 0.04
+    assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--vary", "width"], "--vary"), (["--constraint", "latch_force<=2kg"], "N"),
+    (["--bounds", "radius=1:2"], "radius"), (["--maxiter", "0"], "--maxiter"),
+    (["--plot", "x.txt"], "--plot"), (["--objective", "speed"], "invalid choice"),
+])
+def test_cli_design_bad_input_exit_2(extra, fragment, capsys):
+    from lamsa.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        rc = main(["design", str(EXAMPLES / "pet_strip.toml"), *extra])
+        raise SystemExit(rc)
+    assert e.value.code == 2
+    assert fragment in capsys.readouterr().err

@@ -220,3 +220,19 @@ def test_thickness_profile_no_jump_certified_and_tau0_refused():
     assert res.certified and res.margin_lower_bound > 0  # H > 0: the transient bound closes it
     with pytest.raises(ValueError, match="tau = 0"):
         P.profiled_jump(10.0, 0.0, 0.1, -1, (0.2,))
+
+
+def test_exp_outer_recurrence_matches_direct_exp():
+    # the uniform-grid recurrence of the lift-off search (docs/profiled.md section 5) against
+    # numpy's complex exp, with the phases of the highest modes of the default basis
+    from lamsa.core.shell.profiled import _exp_outer
+
+    rel = P.profiled_release(10.0, 0.05, 0.1, -1, (0.3, -0.1), (0.2,))
+    mu = rel._reg_mu
+    for T in (0.3 + 1e-3 * np.arange(1, 513), np.linspace(0.0, 40.0, 300),
+              np.sort(np.random.default_rng(1).uniform(0, 2, 300))):
+        want = np.exp(np.multiply.outer(T, mu))
+        got = _exp_outer(T, mu)
+        # ~70 eps of recurrence plus the phase rounding |mu| ulp(T) (|mu| up to ~1e8)
+        tol = 1e-13 + 4 * np.abs(mu).max() * np.finfo(float).eps * T.max()
+        assert np.max(np.abs(got - want)) <= tol

@@ -12,6 +12,7 @@ _LAZY = {
     "jump": ("lamsa.core.shell.jump", "jump"),
     "phase_diagram": ("lamsa.sweep", "phase_diagram"),
     "Device": ("lamsa.device", "Device"),
+    "design": ("lamsa.designer", "design"),
 }
 
 

@@ -50,7 +50,7 @@ from lamsa.units import (
 
 __all__ = ["Device", "DeviceError", "Prediction", "FIELDS", "parse_quantity", "groups_si",
            "rectangle_section", "curvature_from_rise", "linear_theory_error",
-           "LINEAR_ERROR_TABLE", "AUTO_TOLERANCE_PERCENT", "MAX_SAMPLES"]
+           "LINEAR_ERROR_TABLE", "AUTO_TOLERANCE_PERCENT", "MAX_SAMPLES", "PROFILE_KEYS"]
 
 #: curvature sign of every device: the paper's arch (kappa0 < 0, bulging upwards)
 SIGN = -1
@@ -285,13 +285,16 @@ def _read_toml(path) -> dict:
     except tomllib.TOMLDecodeError as exc:
         raise DeviceError(f"device file {str(p)!r} is not valid TOML: {exc}") from None
     flat = {}
-    sections = {"strip", "latch", "environment"}
+    sections = {"strip", "latch", "environment", "profile"}
     for sec, table in data.items():
         if sec not in sections:
             raise DeviceError(f"{p.name}: unknown section [{sec}]; allowed: [strip], [latch], "
-                              f"[environment]")
+                              f"[environment], [profile]")
         if not isinstance(table, dict):
             raise DeviceError(f"{p.name}: {sec} must be a table [{sec}]")
+        if sec == "profile":
+            flat.update(_read_profile_section(table, p))
+            continue
         for key, value in table.items():
             if key not in FIELDS:
                 known = ", ".join(k for k, f in FIELDS.items() if f.section == sec)
@@ -305,6 +308,99 @@ def _read_toml(path) -> dict:
                                   f"{FIELDS[key].example!r}, got {value!r}")
             flat[key] = value
     return flat
+
+
+#: keys of the ``[profile]`` section (docs/device.md, docs/profiled.md)
+PROFILE_KEYS = ("thickness", "curvature", "coefficients")
+#: most rows of a tabulated profile (CSV) read: ample for any measured profile; bounds the
+#: memory and the time of the projection
+MAX_PROFILE_ROWS = 100_000
+#: cosine coefficients a tabulated profile is projected on by default
+DEFAULT_TABLE_COEFFICIENTS = 8
+
+
+def _read_profile_table(path: Path, where: str, n_coefficients: int) -> tuple:
+    """Cosine coefficients of a tabulated ``X, value`` CSV profile (normalised to mean 1)."""
+    from lamsa.core.shell.profiled import profile_from_table
+
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DeviceError(f"{where}: cannot read the profile table {str(path)!r}: "
+                          f"{getattr(exc, 'strerror', None) or exc}") from None
+    X, v = [], []
+    first = True
+    for i, line in enumerate(lines, start=1):
+        text = line.split("#", 1)[0].strip()
+        if not text:
+            continue
+        parts = [q.strip() for q in text.split(",")]
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            x, y = float(parts[0]), float(parts[1])
+        except ValueError:
+            if first:  # the first non-empty line may be a header ("X, thickness")
+                first = False
+                continue
+            raise DeviceError(f"{where}: line {i} of {path.name} must be two numbers "
+                              f"'X, value', got {line.strip()!r}") from None
+        first = False
+        X.append(x)
+        v.append(y)
+        if len(X) > MAX_PROFILE_ROWS:
+            raise DeviceError(f"{where}: {path.name} has more than {MAX_PROFILE_ROWS} rows")
+    try:
+        return profile_from_table(X, v, name=f"{where} ({path.name})",
+                                  n_coefficients=n_coefficients)
+    except ValueError as exc:
+        raise DeviceError(str(exc)) from None
+
+
+def _read_profile_section(table: dict, path: Path) -> dict:
+    """``[profile]`` -> {"thickness_profile": (...), "curvature_profile": (...)}."""
+    for key in table:
+        if key not in PROFILE_KEYS:
+            raise DeviceError(f"{path.name}: unknown field profile.{key}; allowed in [profile]: "
+                              f"{', '.join(PROFILE_KEYS)}")
+    n = table.get("coefficients", DEFAULT_TABLE_COEFFICIENTS)
+    from lamsa.core.shell.profiled import MAX_PROFILE_COEFFICIENTS
+
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_PROFILE_COEFFICIENTS:
+        raise DeviceError(f"profile.coefficients must be an integer in "
+                          f"[1, {MAX_PROFILE_COEFFICIENTS}], got {n!r}")
+    out = {}
+    for key in ("thickness", "curvature"):
+        if key not in table:
+            continue
+        val = table[key]
+        where = f"profile.{key}"
+        if isinstance(val, str):
+            out[f"{key}_profile"] = _read_profile_table(path.parent / val, where, n)
+        elif isinstance(val, list):
+            out[f"{key}_profile"] = val
+        else:
+            raise DeviceError(f"{where} must be a list of cosine coefficients [b1, b2, ...] "
+                              f"or the name of an 'X, value' CSV file, got {val!r}")
+    return out
+
+
+def _check_profile(thickness, curvature):
+    """The :class:`lamsa.core.shell.profiled.Profile` of the device (DeviceError if bad)."""
+    from lamsa.core.shell.profiled import Profile
+
+    for name, val in (("profile.thickness", thickness), ("profile.curvature", curvature)):
+        if isinstance(val, (str, bytes, dict)) or not hasattr(val, "__iter__"):
+            raise DeviceError(f"{name} must be a list of numbers (cosine coefficients), "
+                              f"got {val!r}")
+        for v in val:
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise DeviceError(f"{name} must be a list of numbers (cosine coefficients), "
+                                  f"got {v!r} in it")
+    try:
+        return Profile(tuple(float(v) for v in thickness), tuple(float(v) for v in curvature))
+    except (ValueError, TypeError) as exc:
+        raise DeviceError(f"profile: {exc}") from None
 
 
 class Device:
@@ -326,6 +422,10 @@ class Device:
     """
 
     def __init__(self, **fields):
+        # profiles (the [profile] section): cosine coefficients, symmetric and of mean 1 by
+        # construction (docs/profiled.md); thickness and curvature are the mean ones
+        self.profile = _check_profile(fields.pop("thickness_profile", None) or (),
+                                      fields.pop("curvature_profile", None) or ())
         unknown = sorted(set(fields) - set(FIELDS))
         if unknown:
             raise DeviceError(f"unknown device field(s) {', '.join(unknown)}; allowed: "
@@ -412,6 +512,10 @@ class Device:
             else:
                 out[k] = (f"{float(v.magnitude)!r} {v.units:~}".rstrip()
                           if np.ndim(v.magnitude) == 0 else v)
+        if self.profile.thickness:
+            out["thickness_profile"] = list(self.profile.thickness)
+        if self.profile.curvature:
+            out["curvature_profile"] = list(self.profile.curvature)
         return out
 
     def replace(self, **changes) -> "Device":

@@ -56,19 +56,39 @@ def _peak_power_linear(velocity, t_jump: float, points: int = PEAK_POWER_POINTS,
     return float(max(np.max(Vf * np.gradient(Vf, Tf)), 0.0))
 
 
-def linear_answer(groups: dict, scales: dict, protocol: str = "exponential") -> dict:
+def linear_answer(groups: dict, scales: dict, protocol: str = "exponential",
+                  profile=None) -> dict:
     """The linear shell's answer for the groups, in SI with the given scales (SI floats).
 
     Implements SI eq:R (lift-off), SI "Efficiency of jumping" and the ballistic height
     V^2/(2 g); scales: time t0, velocity kappa0 l^2/t0, force EI kappa0/l, energy
-    EI kappa0^2 l, power EI kappa0^2 l/t0 (issue 19).
+    EI kappa0^2 l, power EI kappa0^2 l/t0 (issue 19).  A non-uniform ``profile``
+    (:class:`lamsa.core.shell.profiled.Profile`, beyond the paper, docs/profiled.md) is
+    solved by the profiled linear model (exponential release only), the groups and scales
+    being those of the mean strip.
     """
     from lamsa.core.shell.jump import jump
     from lamsa.core.shell.modal import com_velocity
 
     beta, tau, H = groups["beta"], groups["tau"], groups["damping"]
     K = groups["curvature_length"]
-    if protocol == "exponential" or protocol == "step":
+    if profile is not None and not profile.uniform:
+        from lamsa.core.shell.profiled import profiled_jump, profiled_release
+
+        if protocol != "exponential":
+            raise DeviceError(f"a device with a [profile] is solved for the exponential "
+                              f"release only, got latch.protocol = {protocol!r}")
+        res = profiled_jump(beta, tau, H, SIGN, profile)
+        if res.method == "galerkin":
+            rel = profiled_release(beta, tau, H, SIGN, profile)
+            velocity = rel.com_velocity
+        else:
+            # t = 1: V is the uniform strip's scaled by F0 (docs/profiled.md section 2)
+            ratio = res.latch_force / (6.0 * SIGN + 5.0 / (8.0 * beta))
+
+            def velocity(T):
+                return ratio * com_velocity(T, beta, res.tau, H, SIGN, n_max=max(res.n_modes, 1))
+    elif protocol == "exponential" or protocol == "step":
         res = jump(beta, 0.0 if protocol == "step" else tau, H, SIGN)
 
         def velocity(T):
@@ -224,7 +244,22 @@ def predict_device(device, model: str = "auto", samples: int = 0, seed: int | No
         if chosen == "nonlinear":
             chosen, reason = "linear", (reason + "; the rod cannot represent K >= 2 pi, so the "
                                         "answers are the linear theory's (not to be trusted)")
-    predictions["linear"] = linear_answer(groups, scales, device.protocol)
+    profile = getattr(device, "profile", None)
+    if profile is not None and not profile.uniform:
+        if samples > 0 or device.has_uncertainty:
+            raise DeviceError("Monte Carlo of a device with a [profile] is not supported: "
+                              "give the fields without ± and no --samples")
+        if model == "nonlinear":
+            raise DeviceError("a device with a [profile]: predict runs the profiled linear "
+                              "model only (--model linear or auto); the profiled rod is "
+                              "'lamsa nonlinear --thickness-profile ... --curvature-profile "
+                              "...' or 'lamsa design --model nonlinear'")
+        if chosen == "nonlinear":
+            warnings.append(f"The device has a [profile]: the answers are the profiled linear "
+                            f"model's, whose documented error at K = {K:.3g} is "
+                            f"{linear_theory_error(K):.2g} % (for the uniform strip).")
+            chosen, reason = "linear", reason + "; the [profile] is solved by the linear model"
+    predictions["linear"] = linear_answer(groups, scales, device.protocol, profile)
     if chosen == "nonlinear" or (model == "auto" and K < K_CLOSED and chosen == "nonlinear"):
         try:
             predictions["nonlinear"] = nonlinear_answer(groups, scales, device.protocol)

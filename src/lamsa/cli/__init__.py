@@ -55,6 +55,7 @@ COMMAND_MODULES = (
     "verify",
     "latch",
     "explore",
+    "design",
 )
 
 #: environment variable naming the folder where tracebacks of internal errors are saved

@@ -458,12 +458,55 @@ def _damped_modes(disc: _Discretisation, H: float):
     A[nb:, nb:] = -H * disc.Ehat
     mu, V = sla.eig(A)
     Vinv = sla.inv(V)
-    cond = np.linalg.cond(V)
+    # 1-norm condition number from the inverse already at hand (an SVD for the 2-norm one
+    # cost more than the eigenproblem); within a factor 2 nb of it
+    cond = np.linalg.norm(V, 1) * np.linalg.norm(Vinv, 1)
     if not np.isfinite(cond) or cond > 1e10:
         raise ValueError(
             f"damping H = {H!r} makes a discrete mode (nearly) critically damped "
             "(defective modal system); perturb H slightly")
     return mu, V, Vinv, Om
+
+
+@dataclass(frozen=True, eq=False)
+class _ModalConstants:
+    """Everything of the release that depends on the profile and H only (cached): the
+    damped modes and the modal images of the latch shape w (K w = phi(1/2)/2), of the mass
+    and of the area; :class:`ProfiledRelease` only scales them by 1/tau."""
+
+    mu: np.ndarray
+    V: np.ndarray
+    Om: np.ndarray
+    Vw: np.ndarray  # V^-1 (0, w_hat)
+    VCw: np.ndarray  # V^-1 (0, H Ehat w_hat)
+    VOw: np.ndarray  # V^-1 (Omega w_hat, 0) (step release)
+    rho: np.ndarray
+    nu: np.ndarray
+    mCw: float  # m_hat . H Ehat w_hat
+    ew: float  # e_hat . w_hat
+    mw: float  # m_hat . w_hat
+
+
+@lru_cache(maxsize=64)
+def _modal_constants(disc: _Discretisation, H: float) -> _ModalConstants:
+    mu, V, Vinv, Om = _damped_modes(disc, H)
+    Psi = disc.Psi
+    w = sla.cho_solve(sla.cho_factor(disc.K), 0.5 * disc.centre)  # = ProfiledStatics.q_latch
+    M_w = Psi.T @ (disc.K @ w)  # = Lambda w_hat (K w = b), w_hat = Psi^T M w
+    w_hat = M_w / disc.lam
+    m_hat = Psi.T @ disc.mass
+    e_hat = Psi.T @ disc.area
+    Chat = H * disc.Ehat
+    nb = Om.size
+    # complex @ float is not done by BLAS (slow): make both operands complex
+    Vr = np.ascontiguousarray(Vinv[:, nb:])
+    Vl = np.ascontiguousarray(Vinv[:, :nb])
+    rho = np.concatenate([-Om * m_hat, -Chat.T @ m_hat + H * e_hat])
+    return _ModalConstants(
+        mu, V, Om, Vr @ w_hat.astype(complex), Vr @ (Chat @ w_hat).astype(complex),
+        Vl @ (Om * w_hat).astype(complex), V.T @ rho.astype(complex),
+        V.T @ np.concatenate([np.zeros(nb), m_hat]).astype(complex),
+        float(m_hat @ (Chat @ w_hat)), float(e_hat @ w_hat), float(m_hat @ w_hat))
 
 
 def _dd_exp(a, b, T):
@@ -493,35 +536,24 @@ class ProfiledRelease:
     def __post_init__(self):
         self.tau = check_nonnegative("tau", self.tau)
         self.H = check_nonnegative("damping H", self.H)
-        st, disc = self.statics, self.statics.disc
-        mu, V, Vinv, Om = _damped_modes(disc, self.H)
-        self.mu = mu
-        self._V = V
-        self._Om = Om
-        Psi = disc.Psi
-        M_w = Psi.T @ (disc.K @ st.q_latch)  # = Lambda w_hat (K w = b), w_hat = Psi^T M w
-        w_hat = M_w / disc.lam
-        m_hat = Psi.T @ disc.mass
-        e_hat = Psi.T @ disc.area
-        Chat = self.H * disc.Ehat
-        nb = Om.size
+        disc = self.statics.disc
+        c = _modal_constants(disc, self.H)
+        self.mu = c.mu
+        self._V = c.V
+        self._Om = c.Om
         tau = self.tau
         if tau > 0:
-            x0 = np.concatenate([np.zeros(nb), w_hat / tau])
-            d = np.concatenate([np.zeros(nb), -(w_hat / tau**2 - Chat @ w_hat / tau)])
-            self._kf = (0.5 - (m_hat @ (Chat @ w_hat) - self.H * (e_hat @ w_hat)) / tau)
-            self._vf = -(m_hat @ w_hat) / tau  # coefficient of f in V/(2 F0)
+            self._y0 = c.Vw / tau
+            self._d = -(c.Vw / tau**2 - c.VCw / tau)
+            self._kf = (0.5 - (c.mCw - self.H * c.ew) / tau)
+            self._vf = -c.mw / tau  # coefficient of f in V/(2 F0)
         else:  # step release: f = 0 for T > 0, the latched displacement is the initial state
-            x0 = np.concatenate([Om * w_hat, np.zeros(nb)])
-            d = np.zeros(2 * nb)
+            self._y0 = c.VOw
+            self._d = np.zeros(c.mu.size, dtype=complex)
             self._kf = 0.0
             self._vf = 0.0
-        # complex @ float is not done by BLAS (slow): make both operands complex
-        self._y0 = Vinv @ x0.astype(complex)
-        self._d = Vinv @ d.astype(complex)
-        rho = np.concatenate([-Om * m_hat, -Chat.T @ m_hat + self.H * e_hat])
-        self._rho = V.T @ rho.astype(complex)  # R - R_inf + F0 f kf = F0 Re(sum rho_k y_k)
-        self._nu = V.T @ np.concatenate([np.zeros(nb), m_hat]).astype(complex)  # V = 2 F0 (f vf + Re sum nu_k y_k)
+        self._rho = c.rho  # R - R_inf + F0 f kf = F0 Re(sum rho_k y_k)
+        self._nu = c.nu  # V = 2 F0 (f vf + Re sum nu_k y_k)
         self._prepare()
 
     def _prepare(self):
@@ -601,7 +633,10 @@ class ProfiledRelease:
         out = np.empty(flat.size)
         step = max(1, (1 << 20) // max(self._reg_mu.size, 1))
         for i in range(0, flat.size, step):
-            out[i:i + step] = (np.exp(np.multiply.outer(flat[i:i + step], self._reg_mu)) @ c).real
+            # einsum, not BLAS: a threaded zgemv this small costs more in thread wake-ups
+            # than in arithmetic (measured 10-40x slower on a busy machine)
+            out[i:i + step] = np.einsum("ij,j->i", _exp_outer(flat[i:i + step], self._reg_mu),
+                                        c).real
 
         return out.reshape(T.shape)
 
@@ -664,6 +699,41 @@ class ProfiledRelease:
         a = np.minimum(self._reg_mu.real, 0.0)
         reg = float(np.sum(np.abs(self._reg_A) * np.exp(a * Ta)))
         return abs(self.F0) * (abs(self._cf) * f + reg + self._resonant_bounds(Ta)[0])
+
+
+#: rows of one chunk of the recurrence in :func:`_exp_outer`
+_EXP_CHUNK = 64
+
+
+def _exp_outer(T: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """exp(outer(T, mu)) for a 1-D T, by recurrence where T is a uniform grid.
+
+    The lift-off search and the margin sample R on uniform grids T_j = T_0 + j h (blocks
+    of up to 512 points).  There exp(mu T_j) = exp(mu T_c) z^(j - c), z = exp(mu h),
+    restarted from an exact exp every ``_EXP_CHUNK`` rows: one complex product per entry
+    instead of a complex exp (~30x cheaper; libm's cexp is slow for the phases ~1e8 of the
+    highest discrete modes), relative error <= ~70 eps (|z| <= 1: no growth).  Used only
+    when T matches the grid to 4 eps max|T| (the rounding of T_0 + j h), so the phase
+    error stays of the order of the rounding of mu T itself; anything else: direct exp.
+    Checked against the direct exp in tests/test_profiled.py.  Beyond the paper
+    (docs/profiled.md section 5).
+    """
+    n = T.size
+    if n >= 2 * _EXP_CHUNK:
+        h = (T[-1] - T[0]) / (n - 1)
+        grid = T[0] + h * np.arange(n)
+        if h > 0 and np.max(np.abs(T - grid)) <= 4 * np.finfo(float).eps * max(abs(T[-1]),
+                                                                              abs(T[0])):
+            nc = -(-n // _EXP_CHUNK)
+            base = np.exp(np.multiply.outer(T[::_EXP_CHUNK], mu))  # (nc, m), exact
+            pw = np.empty((_EXP_CHUNK, mu.size), dtype=complex)
+            pw[0] = 1.0
+            pw[1:] = np.exp(mu * h)
+            np.cumprod(pw, axis=0, out=pw)
+            # T_{c + j} - T_c = j h up to the grid check above
+            E = (base[:, None, :] * pw[None, :, :]).reshape(nc * _EXP_CHUNK, mu.size)
+            return E[:n]
+    return np.exp(np.multiply.outer(T, mu))
 
 
 def _sup_t_exp(m, Ta: float):
