@@ -1,12 +1,21 @@
-"""Benchmark: one linear evaluation of a profiled strip (issue 12 goal: < 20 ms, the
-eigenproblem cached per profile), against one uniform `jump` measured in the same run.
+"""Benchmark of the profiled strip (issue 12): run ``python benchmarks/bench_profiled.py``.
 
-Prints best-of-5 times and the ratio; the machine is noisy (ratios are what to compare).
-The profile's eigenproblem is built once before timing (it is cached per profile and H).
+Goals (docs/design.md, "Speed"):
+
+1. one linear evaluation of a profiled strip, the eigenproblem cached per profile, < 20 ms;
+2. a linear design run with 4 profile coefficients (2 thickness + 2 curvature) < 60 s on
+   2 cores.
+
+Baselines measured in the same run, for ratios: one uniform ``jump`` (the certified series)
+at the same groups, and the cost of one *new* thickness profile (eigenproblems included),
+which is what each step of a design run pays.  Best-of-5 times; the machine is noisy.
+``--quick`` skips the design run.
 """
 
 from __future__ import annotations
 
+import os
+import sys
 import time
 
 from lamsa.core.shell.jump import jump
@@ -25,19 +34,54 @@ def best_of(func, repeat=5):
     return min(times), out
 
 
-def main() -> None:
+def one_evaluation() -> None:
+    print("1. one evaluation (profiled_jump, error_estimate=False, eigenproblem cached)")
     print(f"{'beta':>5} {'tau':>6} {'H':>5} {'profile':>28} {'uniform jump':>13} "
-          f"{'profiled fast':>14} {'with estimate':>14} {'ratio':>6}")
+          f"{'profiled':>10} {'new profile':>12} {'ratio':>6}")
+    worst = 0.0
     for beta, tau, H in CASES:
         t_u, _ = best_of(lambda b=beta, t=tau, h=H: jump(b, t, h))
         for prof in PROFILES:
             profiled_jump(beta, tau, H, -1, prof)  # build and cache the eigenproblems
-            t_f, r = best_of(lambda b=beta, t=tau, h=H, p=prof: profiled_jump(b, t, h, -1, p,
-                                                                         error_estimate=False))
-            t_e, _ = best_of(lambda b=beta, t=tau, h=H, p=prof: profiled_jump(b, t, h, -1, p))
+            t_f, r = best_of(lambda b=beta, t=tau, h=H, p=prof: profiled_jump(
+                b, t, h, -1, p, error_estimate=False))
+            fresh = [Profile(tuple(v * (1 + 1e-3 * (i + 1)) for v in prof.thickness),
+                             prof.curvature) for i in range(5)]
+            it = iter(fresh)
+            t_n, _ = best_of(lambda b=beta, t=tau, h=H: profiled_jump(
+                b, t, h, -1, next(it), error_estimate=False))
+            worst = max(worst, t_f)
             label = f"b={prof.thickness}"[:28]
-            print(f"{beta:5g} {tau:6g} {H:5g} {label:>28} {t_u * 1e3:11.1f}ms {t_f * 1e3:12.1f}ms "
-                  f"{t_e * 1e3:12.1f}ms {t_f / t_u:6.2f}")
+            print(f"{beta:5g} {tau:6g} {H:5g} {label:>28} {t_u * 1e3:11.1f}ms "
+                  f"{t_f * 1e3:8.1f}ms {t_n * 1e3:10.1f}ms {t_f / t_u:6.2f}")
+    print(f"   worst cached evaluation {worst * 1e3:.1f} ms (goal < 20 ms)")
+
+
+def design_run() -> None:
+    import lamsa
+    from lamsa.device import Device
+
+    dev = Device(length="5 cm", width="1 cm", thickness="0.25 mm", radius_of_curvature="30 cm",
+                 modulus="4 GPa", density="1380 kg/m^3", release_time="1 ms", damping=0.1)
+    t_u, _ = best_of(lambda: jump(*[float(dev.groups()[k]) for k in ("beta", "tau",
+                                                                     "damping")]))
+    t0 = time.perf_counter()
+    res = lamsa.design(dev, "efficiency", ("thickness_profile", "curvature_profile"),
+                       n_coefficients=2, model="linear")
+    dt = time.perf_counter() - t0
+    print("2. linear design run, 4 profile coefficients (default maxiter 20, popsize 8)")
+    print(f"   {dt:.1f} s for {res.n_evaluations} evaluations ({dt / res.n_evaluations * 1e3:.1f}"
+          f" ms each; one uniform jump {t_u * 1e3:.1f} ms, ratio "
+          f"{dt / res.n_evaluations / t_u:.2f}); efficiency {res.objective_start:.2f} -> "
+          f"{res.objective_optimum:.2f} % (goal < 60 s)")
+
+
+def main() -> None:
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    one_evaluation()
+    if "--quick" not in sys.argv:
+        design_run()
+    print(f"load average {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -236,3 +236,24 @@ def test_exp_outer_recurrence_matches_direct_exp():
         # ~70 eps of recurrence plus the phase rounding |mu| ulp(T) (|mu| up to ~1e8)
         tol = 1e-13 + 4 * np.abs(mu).max() * np.finfo(float).eps * T.max()
         assert np.max(np.abs(got - want)) <= tol
+
+
+def test_half_strip_basis_is_shared_and_has_its_properties():
+    # one construction for the uniform Galerkin solver and the profiled strip (review of
+    # issue 12), checked here against its defining properties by separate means
+    import numpy.polynomial.legendre as L
+
+    from lamsa.core.shell import numerical
+
+    assert P._half_basis is numerical.half_strip_basis
+    N = 24
+    C = numerical.half_strip_basis(N)
+    assert C.shape == (N - 1, N + 1) and not C.flags.writeable
+    # phi_j(X = 0) = 0 (xi = -1), phi_j'(X = 1/2) = 0 (xi = 1): rounding of O(1) sums
+    assert np.max(np.abs(L.legval(-1.0, C.T))) < 1e-13
+    assert np.max(np.abs(L.legval(1.0, L.legder(C, axis=1).T))) < 1e-13
+    # int_0^{1/2} phi_i'' phi_j'' dX = delta_ij (Gauss quadrature exact for degree 2N - 4)
+    xi, w = np.polynomial.legendre.leggauss(N + 4)
+    D2 = 16.0 * L.legval(xi, L.legder(C, m=2, axis=1).T)
+    G = (D2 * (0.25 * w)) @ D2.T
+    assert np.max(np.abs(G - np.eye(N - 1))) < 1e-12  # rounding of the Gram sums

@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -61,6 +62,7 @@ __all__ = [
     "MOLLiftoff",
     "HalfShellGalerkin",
     "discretise",
+    "half_strip_basis",
     "solve_mol",
     "liftoff_mol",
 ]
@@ -178,15 +180,16 @@ class HalfShellGalerkin:
         return vals
 
 
-def discretise(n_grid: int = DEFAULT_N_GRID) -> HalfShellGalerkin:
-    """Build the Legendre-Galerkin half-shell discretisation of degree ``n_grid``.
+@lru_cache(maxsize=16)
+def half_strip_basis(N: int) -> np.ndarray:
+    """Legendre coefficients (in xi = 4X - 1) of the half-strip basis of degree N.
 
-    Beyond the paper.  Basis: phi_j'' = P_j(xi) (j = 0 .. N-2) plus a linear function
-    fixing phi_j(X=0) = 0, dphi_j/dX(1/2) = 0, scaled so that the stiffness
-    int_0^{1/2} phi_i'' phi_j'' dX is the identity.  The mass matrix is exact
-    (Gauss-Legendre with N + 2 points).  Its eigen-decomposition gives mu_k = 1/lambda_k.
+    Beyond the paper (docs/numerical.md; shared with the profiled strip,
+    docs/profiled.md section 3).  phi_j'' (in xi) = P_j, j = 0..N-2, plus a + b xi so
+    that phi_j(X=0) = 0 and phi_j'(X=1/2) = 0 (the symmetry condition); scaled so that
+    int_0^{1/2} phi_i'' phi_j'' dX = delta_ij.  Returns a read-only (N-1, N+1) array
+    (cached).
     """
-    N = check_int("n_grid", n_grid, minimum=6)
     nb = N - 1
     C = np.zeros((nb, N + 1))
     for j in range(nb):
@@ -200,6 +203,20 @@ def discretise(n_grid: int = DEFAULT_N_GRID) -> HalfShellGalerkin:
         Q[1] += b
         # int_0^{1/2} (d^2/dX^2)^2: 16^2 * (1/4) * int P_j^2 dxi = 64 * 2/(2j+1)
         C[j] = Q / math.sqrt(128.0 / (2 * j + 1))
+    C.flags.writeable = False
+    return C
+
+
+def discretise(n_grid: int = DEFAULT_N_GRID) -> HalfShellGalerkin:
+    """Build the Legendre-Galerkin half-shell discretisation of degree ``n_grid``.
+
+    Beyond the paper.  Basis: phi_j'' = P_j(xi) (j = 0 .. N-2) plus a linear function
+    fixing phi_j(X=0) = 0, dphi_j/dX(1/2) = 0, scaled so that the stiffness
+    int_0^{1/2} phi_i'' phi_j'' dX is the identity.  The mass matrix is exact
+    (Gauss-Legendre with N + 2 points).  Its eigen-decomposition gives mu_k = 1/lambda_k.
+    """
+    N = check_int("n_grid", n_grid, minimum=6)
+    C = half_strip_basis(N)
     xq, wq = roots_legendre(N + 2)
     Phi = npleg.legval(xq, C.T)  # (nb, nq)
     M = (Phi * wq) @ Phi.T / 4.0

@@ -43,6 +43,7 @@ from .._validate import check_int, check_nonnegative, check_positive, check_real
 from ..liftoff import first_zero
 from . import jump as _jump
 from .modal import ShellParameters
+from .numerical import half_strip_basis
 
 __all__ = [
     "MAX_PROFILE_COEFFICIENTS",
@@ -276,28 +277,8 @@ class ProfiledParameters(ShellParameters):
 
 
 # --------------------------------------------------------- Galerkin discretisation
-@lru_cache(maxsize=8)
-def _half_basis(N: int):
-    """Legendre coefficients (in xi = 4X - 1) of the half-strip basis of degree N.
-
-    phi_j'' (in xi) = P_j, j = 0..N-2, plus a + b xi so that phi_j(X=0) = 0 and
-    phi_j'(X=1/2) = 0 (the symmetry condition); scaled so that int phi_j''^2 dX = 1 for
-    t = 1.  Written here (not shared with lamsa.core.shell.numerical) so that the uniform
-    test against the series of SI eq:R checks this construction too.
-    """
-    nb = N - 1
-    C = np.zeros((nb, N + 1))
-    for j in range(nb):
-        c = np.zeros(j + 1)
-        c[j] = 1.0
-        Q = npleg.legint(c, m=2)
-        Q = np.pad(Q, (0, N + 1 - len(Q)))
-        b = -npleg.legval(1.0, npleg.legder(Q))
-        a = b - npleg.legval(-1.0, Q)
-        Q[0] += a
-        Q[1] += b
-        C[j] = Q / math.sqrt(128.0 / (2 * j + 1))
-    return C
+#: the half-strip Legendre basis, shared with the uniform Galerkin solver (one construction)
+_half_basis = half_strip_basis
 
 
 @dataclass(frozen=True, eq=False)
