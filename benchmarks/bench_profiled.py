@@ -48,7 +48,7 @@ def one_evaluation() -> None:
             fresh = [Profile(tuple(v * (1 + 1e-3 * (i + 1)) for v in prof.thickness),
                              prof.curvature) for i in range(5)]
             it = iter(fresh)
-            t_n, _ = best_of(lambda b=beta, t=tau, h=H: profiled_jump(
+            t_n, _ = best_of(lambda b=beta, t=tau, h=H, it=it: profiled_jump(
                 b, t, h, -1, next(it), error_estimate=False))
             worst = max(worst, t_f)
             label = f"b={prof.thickness}"[:28]
