@@ -151,6 +151,7 @@ def test_parse_constraint_and_bounds_units():
     b = parse_bounds("thickness=0.1mm:0.5mm,thickness_profile=-0.4:0.4")
     assert b["thickness"] == (pytest.approx(1e-4), pytest.approx(5e-4))
     assert b["thickness_profile"] == (-0.4, 0.4)
+    assert parse_bounds(b) == b  # SI numbers pass through (lamsa.design re-reads its bounds)
     for bad in ("thickness=1:2", "radius=5cm", "length=2cm:1cm", "foo=1:2"):
         with pytest.raises(ValueError):
             parse_bounds(bad)
@@ -162,6 +163,7 @@ def test_cli_design_json_and_plot(tmp_path, capsys):
     out = tmp_path / "design.png"
     assert main(["design", str(EXAMPLES / "pet_strip.toml"), "--objective", "efficiency",
                  "--vary", "radius,release_time", "--constraint", "latch_force<=0.04N",
+                 "--bounds", "release_time=0.5ms:2ms", "--bounds", "radius=15cm:60cm",
                  "--model", "linear", "--maxiter", "3", "--popsize", "4", "--json",
                  "--plot", str(out)]) == 0
     d = json.loads(capsys.readouterr().out)
@@ -171,6 +173,8 @@ def test_cli_design_json_and_plot(tmp_path, capsys):
         assert key in d, key
     assert d["objective"] == "efficiency" and d["model"] == "linear"
     assert set(d["sensitivity"]) == {"d_objective_d_ln_radius", "d_objective_d_ln_release_time"}
+    assert d["bounds"]["release_time"] == [pytest.approx(5e-4), pytest.approx(2e-3)]
+    assert 5e-4 <= d["optimum"]["release_time_s"] <= 2e-3
     assert abs(d["answers"]["optimum"]["latch_force_N"]) <= 0.04
     assert out.stat().st_size > 1000
 

@@ -303,7 +303,8 @@ def parse_constraint(text: str) -> Constraint:
 
 def parse_bounds(text) -> dict:
     """``thickness=0.1mm:0.5mm,radius=5cm:20cm,thickness_profile=-0.4:0.4`` (or a dict
-    name -> (lo, hi) / "lo:hi") -> {name: (lo, hi)} in SI (coefficients: plain numbers)."""
+    name -> (lo, hi) / "lo:hi", with strings or pint quantities, or plain numbers taken to
+    be SI) -> {name: (lo, hi)} in SI (coefficients: plain numbers)."""
     from lamsa.units import Q_
 
     if text is None:
@@ -334,6 +335,9 @@ def parse_bounds(text) -> dict:
         for t in (lo_t, hi_t):
             if name in VARIABLE_UNITS:
                 try:
+                    if isinstance(t, (int, float)) and not isinstance(t, bool):
+                        vals.append(float(t))  # a plain number is SI (as in lamsa.Device)
+                        continue
                     q = Q_(t) if isinstance(t, str) else t
                     vals.append(float(q.to(VARIABLE_UNITS[name]).magnitude))
                 except Exception as exc:
