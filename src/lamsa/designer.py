@@ -168,11 +168,12 @@ def design_profile(beta: float, tau: float, H: float, *, objective: str = "effic
         return _objective_value(res, objective, beta)
 
     x0 = np.zeros(nt + nc)
-    f0 = f(x0)
-    x, fx, n = optimise(f, [(-bound, bound)] * (nt + nc), feasible, x_start=x0, seed=seed,
-                        maxiter=maxiter, popsize=popsize)
-    b, a = split(x)
-    final = profiled_jump(beta, tau, H, sign, b, a)
+    with _one_blas_thread():
+        f0 = f(x0)
+        x, fx, n = optimise(f, [(-bound, bound)] * (nt + nc), feasible, x_start=x0,
+                            seed=seed, maxiter=maxiter, popsize=popsize)
+        b, a = split(x)
+        final = profiled_jump(beta, tau, H, sign, b, a)
     fx_checked = _objective_value(final, objective, beta)
     h = 1e-3
     sens = np.full(x.size, math.nan)
