@@ -20,7 +20,8 @@ __all__ = ["curves_to_dataset", "fig4_efficiency", "si_pessimal", "COMPARISON_PO
 #: quotes "around 57%" for the jumping hoops of Yang et al. 2012 at tau ~ 0.  The paper
 #: prints no efficiency values for L. biguttatus or for its curved strip, so no point is
 #: drawn for them (docs/efficiency.md).
-COMPARISON_POINTS = (("jumping hoops, Yang et al. 2012 (~57 %, tau ~ 0)", 0.0, 57.0, "*"),)
+COMPARISON_POINTS = ((r"jumping hoops (Yang et al. 2012): $\approx 57\,\%$ at $\tau \approx 0$",
+                      0.0, 57.0, "*"),)
 
 
 def curves_to_dataset(curves, betas, Hs, *, found=None, predicted=None):
@@ -86,17 +87,23 @@ def fig4_efficiency(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.core.shell.efficiency import find_pessimal
     from lamsa.plotting.efficiency import plot_efficiency_curves
 
+    Hs = (0.1, 1.0, 2.0, 10.0)
     if quick:
-        curves = _curves((1.0, 10.0), (0.1, 2.0), np.geomspace(5e-3, 3.0, 10), max_evaluations=16)
+        # every curve of the full figure, each from 25 log-spaced tau refined to 80 points
+        # by the column solver (~0.3 s a curve), so the dips and cut-offs show
+        from lamsa.sweep import efficiency_curve_columns
+
+        curves = [efficiency_curve_columns(b, h, np.geomspace(1e-3, 10.0, 25),
+                                           max_evaluations=80)
+                  for h in Hs for b in (1.0, 10.0)]
     else:
-        curves = _curves((1.0, 10.0), (0.1, 1.0, 2.0, 10.0), np.geomspace(1e-3, 10.0, 41),
-                         max_evaluations=1500)
-    pess = [[m.tau for m in find_pessimal(c)] if not quick else [] for c in curves]
+        curves = _curves((1.0, 10.0), Hs, np.geomspace(1e-3, 10.0, 41), max_evaluations=1500)
+    pess = [[m.tau for m in find_pessimal(c)] for c in curves]
     fig, ax = plot_efficiency_curves(curves, pessimal=pess, comparison=COMPARISON_POINTS,
                                      title=r"Efficiency of jumping $\mathcal{E}(\tau)$ "
                                            r"($\beta=1$ solid, $\beta=10$ dashed)")
-    ax.text(0.99, 0.99, "no source values for the larva and strip points",
-            transform=ax.transAxes, ha="right", va="top", fontsize=7, color="grey")
+    ax.text(0.99, 0.99, "L. biguttatus and strip: no efficiency values printed in the paper",
+            transform=ax.transAxes, ha="right", va="top", fontsize=7, color="0.35")
     ax.set_ylim(1e-3, 100)
     path = Path(outdir) / "fig4_efficiency.png"
     fig.savefig(path, dpi=150)
@@ -112,17 +119,29 @@ def si_pessimal(outdir: Path, quick: bool) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from lamsa.core.shell.efficiency import find_pessimal, predicted_pessimal_taus
+    from lamsa.core.shell.efficiency import (
+        efficiency_curve,
+        find_pessimal,
+        predicted_pessimal_taus,
+    )
     from lamsa.plotting.efficiency import plot_pessimal
 
     H = 0.1
     curves, found, pred, pred_paper = [], [], [], []
     for beta, hi in ((1.0, 0.7), (10.0, 3.0)):
-        tau = np.linspace(0.15, hi, 10 if quick else 60)
-        from lamsa.core.shell.efficiency import efficiency_curve
+        if quick:
+            # quick mode samples around the predicted dips (+-3 %), so that it shows them
+            # like the full figure, with the column solver (~3 s a panel)
+            from lamsa.sweep import efficiency_curve_columns
 
-        c = efficiency_curve(beta, H, tau, max_evaluations=16 if quick else 3000,
-                             tau_rtol=1e-2 if quick else 1e-4)
+            near = [p * np.array([0.97, 0.985, 1.0, 1.015, 1.03])
+                    for p in predicted_pessimal_taus(beta, H, hi)]
+            tau = np.unique(np.concatenate([np.linspace(0.15, hi, 30)] + near))
+            tau = tau[(tau >= 0.15) & (tau <= hi)]
+            c = efficiency_curve_columns(beta, H, tau, max_evaluations=400, tau_rtol=1e-3)
+        else:
+            c = efficiency_curve(beta, H, np.linspace(0.15, hi, 60), max_evaluations=3000,
+                                 tau_rtol=1e-4)
         curves.append(c)
         found.append([m.tau for m in find_pessimal(c)])
         tmax = float(c.tau[c.jumped].max()) if c.jumped.any() else hi

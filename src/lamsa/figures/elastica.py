@@ -18,13 +18,16 @@ from lamsa.core.elastica import latched_state, states_at_fixed_gravity
 from lamsa.core.shell.statics import latch_force, stored_energy
 from lamsa.figures import register
 
-_LABELS = {10e3: "E = 10 kPa", 9.25e3: "E = 9.25 kPa", 14.9e3: "E = 14.9 kPa"}
+_LABELS = {10e3: r"$E = 10$ kPa", 9.25e3: r"$E = 9.25$ kPa", 14.9e3: r"$E = 14.9$ kPa"}
+BETA_FLAT = 5.0 / 48.0  # SI eq:cond_betacrit: F0(beta) = 0 (latch_force changes sign)
 
 
 @lru_cache(maxsize=2)
 def _curves(quick: bool):
     """Dimensional force [mN] and energy [uJ] vs kappa0 [1/mm] for the three moduli."""
-    kappa = (np.linspace(0.3, 2.0, 6) if quick else np.linspace(0.05, 2.2, 60)) * 1e3  # [1/m]
+    # quick mode spans the same kappa0 range as the full figure (the sign change of the
+    # linear force at small kappa0 shows in both), only coarser
+    kappa = (np.linspace(0.05, 2.2, 12) if quick else np.linspace(0.05, 2.2, 60)) * 1e3  # [1/m]
     out = []
     for E in LARVA_MODULI.values():
         c = larva(modulus=E)
@@ -44,25 +47,35 @@ def _curves(quick: bool):
         sts = states_at_fixed_gravity(gravity, K, n_points=51)
         nl_F = np.array([s.pressing_force if s.exists else np.nan for s in sts]) * fs
         nl_E = np.array([s.stored_energy if s.exists else np.nan for s in sts]) * es
+        # SI eq:cond_betacrit: below beta = 5/48 the linear F0 changes sign (the weight
+        # alone presses the centre onto the floor; the latch would have to pull)
+        kappa_flat = BETA_FLAT * gravity / K_max * LARVA_KAPPA0 * 1e-3  # [1/mm]
         out.append(dict(E=E, label=_LABELS.get(E, f"E = {E / 1e3:g} kPa"), kappa=kappa * 1e-3,
-                        linF=lin_F, nlF=nl_F, linE=lin_E, nlE=nl_E, r=r))
+                        linF=lin_F, nlF=nl_F, linE=lin_E, nlE=nl_E, r=r, kappa_flat=kappa_flat))
     return out
 
 
 @register("fig3_latch_force", "main text Fig. 3")
 def fig3_latch_force(outdir: Path, quick: bool) -> list[Path]:
     """Latch force of the fully indented larva vs natural curvature, linear and non-linear."""
+    import matplotlib.pyplot as plt
+
     from lamsa.plotting.elastica import plot_curves_vs_curvature
 
     cs = _curves(quick)
     curves = [dict(label=c["label"], kappa=c["kappa"], linear=c["linF"], nonlinear=c["nlF"])
               for c in cs]
+    k_flat = max(c["kappa_flat"] for c in cs)
     fig, ax = plot_curves_vs_curvature(
         curves, ylabel=r"latch force $f_0$ [mN]",
-        title="Latch force, L. biguttatus geometry (square section)")
-    ax.axvline(LARVA_KAPPA0 * 1e-3, color="0.5", ls=":", lw=1)
+        title=r"Latch force of the fully indented shell, $L.\ biguttatus$ geometry",
+        vlines=[(LARVA_KAPPA0 * 1e-3,
+                 rf"$L.\ biguttatus$: $|\kappa_0| = {LARVA_KAPPA0 * 1e-3:.3g}$ mm$^{{-1}}$")],
+        negative_below=(k_flat, r"$\beta < 5/48$: weight alone flattens the shell,"
+                                "\n" r"linear $f_0 < 0$ (the latch would pull)"))
     path = Path(outdir) / "fig3_latch_force.png"
     fig.savefig(path, dpi=100 if quick else 200)
+    plt.close(fig)
     return [path]
 
 
@@ -70,6 +83,8 @@ def fig3_latch_force(outdir: Path, quick: bool) -> list[Path]:
 def si_stored_energy(outdir: Path, quick: bool) -> list[Path]:
     """Stored (bending + gravitational) energy vs natural curvature; grey symbols: one pair
     of legs (kappa0_max/3) and dashed lines: the energy at kappa0_max."""
+    import matplotlib.pyplot as plt
+
     from lamsa.plotting.elastica import plot_curves_vs_curvature
 
     cs = _curves(quick)
@@ -82,9 +97,11 @@ def si_stored_energy(outdir: Path, quick: bool) -> list[Path]:
     hl = [c["r"]["stored_energy_linear_uJ"] for c in cs]
     fig, ax = plot_curves_vs_curvature(
         curves, ylabel=r"stored energy $e_0$ [$\mu$J]", markers=markers, hlines=hl,
-        title="Stored energy, L. biguttatus geometry (square section)")
+        hlines_label=r"stored energy at $|\kappa_0| = |\kappa_0^{\rm max}|$",
+        title=r"Stored energy of the latched shell, $L.\ biguttatus$ geometry")
     path = Path(outdir) / "si_stored_energy.png"
     fig.savefig(path, dpi=100 if quick else 200)
+    plt.close(fig)
     return [path]
 
 

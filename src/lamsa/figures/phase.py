@@ -10,6 +10,7 @@ from . import register
 
 FIG2_DAMPING = (0.0, 0.1, 0.5, 1.0)
 FIG2B_DAMPING = (0.0, 0.1, 1.0)
+FIG2A_DAMPING_QUICK = (0.1, 0.5, 1.0)
 
 
 def _save(fig, outdir: Path, name: str) -> Path:
@@ -22,16 +23,27 @@ def _save(fig, outdir: Path, name: str) -> Path:
     return path
 
 
+def _fig2a_beta(quick: bool) -> np.ndarray:
+    """beta of Fig. 2A: dense where the boundary bends (small beta), sparser where it is
+    straight (large beta)."""
+    n_small, n_large = (7, 8) if quick else (24, 24)
+    return np.unique(np.concatenate((np.geomspace(0.15, 1.0, n_small),
+                                     np.linspace(1.0, 10.0, n_large))))
+
+
 @register("fig2a_phase_regions", "main text Fig. 2A")
 def fig2a(outdir: Path, quick: bool) -> list[Path]:
-    """Jumping region in (beta, tau) for several H."""
+    """Jumping region in (beta, tau) for several H, drawn from the certified boundary."""
     from lamsa.plotting.phase import plot_jump_regions
-    from lamsa.sweep import sweep
+    from lamsa.sweep import boundary
 
-    n = (24, 24) if quick else (160, 160)
-    ds = sweep(np.linspace(0.1, 10, n[0]), np.linspace(0.02, 8, n[1]),
-               FIG2_DAMPING[:2] if quick else FIG2_DAMPING, progress=False)
-    fig, _ = plot_jump_regions(ds)
+    # quick mode leaves out H = 0 (its boundary at large tau needs ~30 undamped periods
+    # per solve, ten times the cost of the damped ones); every H keeps its colour
+    Hs = FIG2A_DAMPING_QUICK if quick else FIG2_DAMPING
+    beta = _fig2a_beta(quick)
+    res = {H: boundary(beta, H, n_scan=24 if quick else 60, tol=3e-3 if quick else 1e-3)
+           for H in Hs}
+    fig, _ = plot_jump_regions(res, beta_range=(0.0, 10.0))
     return [_save(fig, Path(outdir), "fig2a_phase_regions")]
 
 
@@ -41,7 +53,7 @@ def fig2b(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.plotting.phase import plot_boundaries
     from lamsa.sweep import boundary
 
-    beta = np.linspace(0.15, 1.5, 8 if quick else 40)
+    beta = np.linspace(0.15, 1.5, 10 if quick else 40)
     res = {H: boundary(beta, H, n_scan=24 if quick else 80, tol=1e-3 if quick else 1e-4)
            for H in (FIG2B_DAMPING[::2] if quick else FIG2B_DAMPING)}
     fig, _ = plot_boundaries(res)
@@ -54,13 +66,14 @@ def _si(outdir: Path, quick: bool, H: float, name: str) -> list[Path]:
 
     n = 16 if quick else 40
     ds = sweep(np.linspace(0.1, 6, n), np.linspace(0.02, 4, n), [H], progress=False)
-    fig, _ = plot_phase_slice(ds, H, markers=True)
+    fig, ax = plot_phase_slice(ds, H, markers=True)
+    ax.set_title(rf"Phase diagram of the jumping behaviour, $H = {H:g}$")
     return [_save(fig, Path(outdir), name)]
 
 
 @register("si_phase_H0", "SI Fig. phase (A), H = 0")
 def si_phase_h0(outdir: Path, quick: bool) -> list[Path]:
-    """SI phase diagram at H = 0: jumps coloured by T_jump/T1, failures grey."""
+    """SI phase diagram at H = 0: jumps coloured by T_jump/T_1, failures grey."""
     return _si(outdir, quick, 0.0, "si_phase_H0")
 
 

@@ -8,15 +8,17 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
+
+from .colors import h_colors
 
 __all__ = ["plot_efficiency_curves", "plot_pessimal", "damping_colours", "curve_xy"]
 
 
 def damping_colours(Hs):
-    """Dark brown (small H) to yellow (large H), as the paper's Fig. 4."""
-    Hs = sorted(set(float(h) for h in Hs))
-    cols = plt.cm.YlOrBr_r(np.linspace(0.05, 0.75, max(len(Hs), 1)))
-    return {h: c for h, c in zip(Hs, cols)}
+    """Dark brown (small H) to yellow (large H), as the paper's Fig. 4: the one colour
+    function of H of every lamsa figure (:func:`lamsa.plotting.colors.h_color`)."""
+    return h_colors(sorted(set(float(h) for h in Hs)))
 
 
 def curve_xy(curve):
@@ -49,12 +51,13 @@ def plot_efficiency_curves(curves, *, pessimal=None, comparison=(), limits=None,
     limits : sequence of (beta, H, value [%], error [%]), optional
         tau -> 0+ limits, drawn as ticks at the left edge.
     """
-    fig, ax = plt.subplots(figsize=(7.0, 4.6), constrained_layout=True) if ax is None else (
+    fig, ax = plt.subplots(figsize=(9.6, 4.8), constrained_layout=True) if ax is None else (
         ax.figure, ax)
     cols = damping_colours([c.H for c in curves])
     betas = sorted({float(c.beta) for c in curves})
     styles = {b: ("-" if i == 0 else ("--" if i == 1 else ":")) for i, b in enumerate(betas)}
     tmin = min(float(np.min(c.tau[c.tau > 0])) for c in curves)
+    has_pessimal = False
     for i, c in enumerate(curves):
         x, y = curve_xy(c)
         ax.plot(x, y, styles[float(c.beta)], color=cols[float(c.H)], lw=1.6,
@@ -62,7 +65,8 @@ def plot_efficiency_curves(curves, *, pessimal=None, comparison=(), limits=None,
         if pessimal is not None and len(pessimal[i]):
             pt = np.asarray(pessimal[i], float)
             pe = np.interp(pt, c.tau, c.efficiency_percent)
-            ax.plot(pt, pe, "o", mfc="none", mec=cols[float(c.H)], ms=4)
+            ax.plot(pt, pe, "o", mfc="none", mec=cols[float(c.H)], ms=5, mew=1.2)
+            has_pessimal = True
     for label, tau, eff, marker in comparison:
         x = tau if tau > tmin else tmin
         ax.plot([x], [eff], marker, color="k", ms=8, zorder=5, label=label)
@@ -77,7 +81,14 @@ def plot_efficiency_curves(curves, *, pessimal=None, comparison=(), limits=None,
     ax.set_ylabel(r"efficiency $\mathcal{E} = 100\,K_{\rm trans}/E_0$ [%]")
     ax.set_title(title)
     ax.grid(True, which="major", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2, loc="lower left")
+    handles, labels = ax.get_legend_handles_labels()
+    if has_pessimal:
+        handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="0.3", ms=5,
+                              mew=1.2))
+        labels.append(r"pessimal $\tau$ (local minimum found)")
+    # outside the axes: inside, it hides the small-efficiency ends of the curves
+    ax.legend(handles, labels, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              framealpha=0.9)
     return fig, ax
 
 
@@ -104,20 +115,21 @@ def plot_pessimal(curves, *, found, predicted, predicted_paper=None, axes=None):
         ax.plot(x, y, "-", color="#5a3a1a", lw=1.4, label=r"$\mathcal{E}(\tau)$ (converged)")
         for j, t in enumerate(predicted[i]):
             ax.axvline(t, ls="--", color="#1f77b4", lw=0.9,
-                       label="predicted (re-derived eq:pessimal)" if j == 0 else None)
+                       label=r"predicted pessimal $\tau$ (SI pessimal condition, re-derived)" if j == 0 else None)
         if predicted_paper is not None:
             for j, t in enumerate(predicted_paper[i]):
                 ax.axvline(t, ls=":", color="#2ca02c", lw=0.9,
-                           label="eq:pessimal as printed" if j == 0 else None)
+                           label="SI pessimal condition as printed" if j == 0 else None)
         if len(found[i]):
             ft = np.asarray(found[i], float)
             ax.plot(ft, np.interp(ft, c.tau, c.efficiency_percent), "o", color="#d62728", ms=4,
-                    mfc="none", label="minima found")
+                    mfc="none", label="local minima found")
         ax.set_yscale("log")
         ax.set_xlabel(r"release time $\tau$")
         ax.set_ylabel(r"$\mathcal{E}$ [%]")
-        ax.set_title(rf"$\beta={c.beta:g}$, $H={c.H:g}$", fontsize=10)
+        panel = "AB"[i] if n <= 2 else str(i + 1)
+        ax.set_title(rf"({panel}) $\beta={c.beta:g}$, $H={c.H:g}$", fontsize=10)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
     fig.suptitle("Pessimal release times")
     return fig, axes
