@@ -6,7 +6,7 @@ import shutil
 from pathlib import Path
 
 from . import _limits as L
-from ._common import UserError, add_output, count, write_file
+from ._common import Progress, UserError, add_output, count, progress_enabled, write_file
 from ._nonlinear import _add_model_args, solve
 
 
@@ -37,9 +37,17 @@ def run(args) -> int:
     r = solve(args, flight=True, frame_every=every)
     from lamsa.plotting.nonlinear import animate_jump
 
+    bar = Progress(len(r.frames), f"rendering {out.name}", progress_enabled(args))
+
+    def step(i, n):
+        bar.advance()
+
     try:
-        write_file(out, lambda tmp: animate_jump(r, tmp, fps=args.fps), overwrite=args.overwrite)
+        write_file(out, lambda tmp: animate_jump(r, tmp, fps=args.fps, progress=step),
+                   overwrite=args.overwrite)
     except (RuntimeError, FileNotFoundError) as exc:  # e.g. the ffmpeg writer failed
         raise UserError(f"cannot write {out}: {exc}") from None
+    finally:
+        bar.close()
     print(out)
     return 0

@@ -72,8 +72,9 @@ def register(sub) -> None:
     add_output(p, "-o", "--output", dest="output", kind="store", suffixes=(".nc", ".zarr"),
                required=True, help="OUT.nc or OUT.zarr")
     add_output(p, "--plot", dest="plot", suffixes=(".png",), default=None,
-               help="also draw the first H slice to FILE.png (--model nonlinear: the map "
-                    "of where the linear theory is within 1, 5, 20 %%)")
+               help="also draw the diagram to FILE.png, one panel per H (log axes where an "
+                    "axis is log-spaced; --model nonlinear: the map of where the linear "
+                    "theory is within 1, 5, 20 %%)")
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted .zarr sweep: blocks whose checksums verify are "
                         "kept, damaged and missing ones recomputed (docs/sweeps.md)")
@@ -195,11 +196,11 @@ def run(args) -> int:
         import matplotlib
 
         matplotlib.use("Agg")
-        from lamsa.plotting.phase import plot_phase_slice
+        from lamsa.plotting.phase import plot_phase_slices
 
         from ._common import save_figure
 
-        fig, _ = plot_phase_slice(ds, float(ds["damping"].values[0]))
+        fig, _ = plot_phase_slices(ds)
         save_figure(fig, args.plot, overwrite=args.overwrite)
         print(f"figure: {args.plot}")
     return 0

@@ -26,9 +26,9 @@ def zone_data(n: int, dt: float = 1e-2):
     F = np.geomspace(*ZONE_FORCES, n)
     R = np.geomspace(*ZONE_RADII, n)
     return {
-        "point mass on a spring (beta = 5, Gamma = 0.1)":
+        r"point mass on a spring ($\beta = 5$, $\Gamma = 0.1$)":
             zone_map(make_body("massspring"), F, R, dt=dt),
-        "linear shell (beta = 1, H = 0.1)": zone_map(make_body("shell"), F, R, dt=dt),
+        r"linear shell ($\beta = 1$, $H = 0.1$)": zone_map(make_body("shell"), F, R, dt=dt),
     }
 
 
@@ -57,7 +57,7 @@ def latch_force_fit(outdir: Path, quick: bool) -> list[Path]:
 
     fit = fit_release(run.T, run.f, run.unlatch_time)
     tf = np.linspace(0, 2 * run.unlatch_time, 400)
-    fits = {f"{k}, tau = {fit.tau[k]:.3g} (RMS {fit.residual[k]:.2g})":
+    fits = {rf"{k}, $\tau = {fit.tau[k]:.3g}$ (RMS {fit.residual[k]:.2g})":
             (tf, get_protocol(k, fit.tau[k]).value(tf)) for k in fit.tau}
     fig, _ = plot_latch_force_fit(run.T, run.f, fits, t_end=run.unlatch_time,
                                   title="parabolic latch on the shell (defaults)")

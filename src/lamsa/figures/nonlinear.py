@@ -26,7 +26,7 @@ def _sweep(Ks, taus, beta, H, N):
     return out
 
 
-@register("nonlinear_vs_linear", "beyond the paper (issue 8)",
+@register("nonlinear_vs_linear", "beyond the paper (non-linear rod, docs/nonlinear.md)",
           "efficiency and T_jump vs tau of the non-linear rod for K = 0.1, 1, 3 vs linear theory")
 def nonlinear_vs_linear(outdir: Path, quick: bool) -> list[Path]:
     import matplotlib.pyplot as plt
@@ -43,7 +43,8 @@ def nonlinear_vs_linear(outdir: Path, quick: bool) -> list[Path]:
         curves = {K: [getattr(r, q) for r in res[K]] for K in Ks}
         lin = {"tau": taus, "values": [getattr(r, q) for r in res[_K_LINEAR]]}
         plot_vs_linear(taus, curves, lin, quantity=q, ax=ax)
-    fig.suptitle(f"Deep arch vs linear theory (beta = {beta:g}, H = {H:g}, N = {N})")
+    fig.suptitle(rf"Deep arch vs linear theory ($\beta = {beta:g}$, $H = {H:g}$, "
+                 rf"{N} segments)")
     fig.tight_layout()
     path = Path(outdir) / "nonlinear_vs_linear.png"
     fig.savefig(path, dpi=120)
@@ -51,7 +52,7 @@ def nonlinear_vs_linear(outdir: Path, quick: bool) -> list[Path]:
     return [path]
 
 
-@register("nonlinear_filmstrip", "beyond the paper (issue 8)",
+@register("nonlinear_filmstrip", "beyond the paper (non-linear rod, docs/nonlinear.md)",
           "filmstrip of one non-linear jump (K = 3) from release to apex")
 def nonlinear_filmstrip(outdir: Path, quick: bool) -> list[Path]:
     import matplotlib.pyplot as plt

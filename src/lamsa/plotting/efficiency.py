@@ -65,7 +65,7 @@ def plot_efficiency_curves(curves, *, pessimal=None, comparison=(), limits=None,
         if pessimal is not None and len(pessimal[i]):
             pt = np.asarray(pessimal[i], float)
             pe = np.interp(pt, c.tau, c.efficiency_percent)
-            ax.plot(pt, pe, "o", mfc="none", mec=cols[float(c.H)], ms=5, mew=1.2)
+            ax.plot(pt, pe, "o", color=cols[float(c.H)], mfc="none", ms=5, mew=1.2)
             has_pessimal = True
     for label, tau, eff, marker in comparison:
         x = tau if tau > tmin else tmin
@@ -83,7 +83,7 @@ def plot_efficiency_curves(curves, *, pessimal=None, comparison=(), limits=None,
     ax.grid(True, which="major", alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
     if has_pessimal:
-        handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="0.3", ms=5,
+        handles.append(Line2D([], [], ls="none", marker="o", mfc="none", color="0.3", ms=5,
                               mew=1.2))
         labels.append(r"pessimal $\tau$ (local minimum found)")
     # outside the axes: inside, it hides the small-efficiency ends of the curves

@@ -60,7 +60,7 @@ def plot_latch_force_fit(T, f, fits: dict, *, t_end: float, title: str = ""):
     styles = ["--", ":", "-."]
     for (label, (tf, ff)), ls in zip(fits.items(), styles * 3):
         ax.plot(tf, ff, ls=ls, lw=1.8, label=label)
-    ax.axvline(t_end, color="0.6", lw=1)
+    ax.axvline(t_end, color="0.6", lw=1, label="unlatched")
     ax.set_xlabel("$T$")
     ax.set_ylabel("$F/F_0$")
     ax.set_xlim(0, 2 * t_end)

@@ -19,7 +19,7 @@ def plot_filmstrip(result, n_shots: int = 8, ax=None):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        fig, ax = plt.subplots(figsize=(10, 3.2))
+        fig, ax = plt.subplots(figsize=(10, 4.6))
     else:
         fig = ax.figure
     frames, times = result.frames, result.frame_times
@@ -32,22 +32,26 @@ def plot_filmstrip(result, n_shots: int = 8, ax=None):
     idx_f = np.linspace(n_c, len(frames) - 1, max(1, n_shots - k_c)).round().astype(int)
     idx = np.unique(np.concatenate((idx_c, idx_f)).astype(int))
     cmap = plt.get_cmap("viridis")
+    top = 0.0
     for k, i in enumerate(idx):
         x, z = frames[i]
         shift = 1.3 * k - x.mean() + 0.5
         phase = "contact" if times[i] < result.t_jump else "flight"
-        ax.plot(x + shift, z, color=cmap(k / max(1, len(idx) - 1)), lw=2)
-        ax.plot(x[[0, -1]] + shift, z[[0, -1]], "o", ms=3, color="k")
-        ax.text(shift + 0.5, -0.08, f"T={times[i]:.3g}\n{phase}", ha="center", va="top",
-                fontsize=7)
+        # every shot is labelled in place (its time, above it): no legend entry needed
+        ax.plot(x + shift, z, color=cmap(k / max(1, len(idx) - 1)), lw=2, gid="direct-label")
+        ax.plot(x[[0, -1]] + shift, z[[0, -1]], "o", ms=3, color="k", gid="direct-label")
+        ax.text(shift + 0.5, float(np.max(z)) + 0.12, f"$T = {times[i]:.3g}$\n{phase}",
+                ha="center", va="bottom", fontsize=7)
+        top = max(top, float(np.max(z)))
     ax.axhline(0.0, color="0.4", lw=1)
     ax.set_aspect("equal")
-    ax.set_xlabel("x / l (snapshots offset)")
-    ax.set_ylabel("z / l")
-    ax.set_title(f"Non-linear jump: K = {result.curvature_length:g}, beta = {result.beta:g}, "
-                 f"tau = {result.tau:g}, H = {result.damping:g} "
-                 f"(T_jump = {result.t_jump:.3g}, efficiency {result.efficiency_percent:.3g} %)")
-    ax.set_ylim(bottom=-0.25)
+    ax.set_xlabel(r"$x/\ell$ (snapshots offset, ends of the rod: dots)")
+    ax.set_ylabel(r"$z/\ell$")
+    ax.set_title(rf"Non-linear jump: $K = {result.curvature_length:g}$, "
+                 rf"$\beta = {result.beta:g}$, $\tau = {result.tau:g}$, "
+                 rf"$H = {result.damping:g}$ ($T_{{\rm jump}} = {result.t_jump:.3g}$, "
+                 rf"efficiency {result.efficiency_percent:.3g} %)")
+    ax.set_ylim(-0.25, top + 0.9)
     return fig, ax
 
 
@@ -82,7 +86,7 @@ def plot_vs_linear(tau, curves: dict, linear: dict | None = None, quantity="effi
     else:
         fig = ax.figure
     for i, (K, vals) in enumerate(sorted(curves.items())):
-        ax.plot(tau, vals, "o-", ms=3, color=f"C{i}", label=f"non-linear, K = {K:g}")
+        ax.plot(tau, vals, "o-", ms=3, color=f"C{i}", label=f"non-linear, $K = {K:g}$")
     if linear is not None:
         ax.plot(linear["tau"], linear["values"], "k--", lw=1.5, label="linear theory")
     ax.set_xscale("log")
@@ -93,37 +97,62 @@ def plot_vs_linear(tau, curves: dict, linear: dict | None = None, quantity="effi
     return fig, ax
 
 
-def animate_jump(result, path, fps: int = 24):
-    """Write a GIF (pillow) or MP4 (ffmpeg) of the stored frames of ``result``."""
+def animate_jump(result, path, fps: int = 24, progress=None):
+    """Write a GIF (pillow) or MP4 (ffmpeg) of the stored frames of ``result``.
+
+    The canvas takes the aspect of the motion (equal scales on both axes), the time and
+    phase are written above the axes (never over the rod), and ``progress(i, n)`` is
+    called after each rendered frame (e.g. a progress bar).
+    """
     import matplotlib.pyplot as plt
     from matplotlib import animation
 
     frames, times = result.frames, result.frame_times
     if len(frames) == 0:
         raise ValueError("the result holds no frames")
-    fig, ax = plt.subplots(figsize=(6, 4))
     xs, zs = frames[:, 0], frames[:, 1]
-    ax.set_xlim(xs.min() - 0.1, xs.max() + 0.1)
-    ax.set_ylim(-0.05, max(zs.max(), 0.3) + 0.1)
-    ax.set_aspect("equal")
+    x0, x1 = float(xs.min()) - 0.1, float(xs.max()) + 0.1
+    z0, z1 = -0.05, max(float(zs.max()), 0.3) + 0.1
+    # the axes box takes the data's aspect (equal scales), widened to at most 1.6 : 1
+    # (tall) so that a vertical jump is not a narrow column; the canvas adds a margin
+    # for the labels and the title
+    if (z1 - z0) / (x1 - x0) > 1.6:
+        half, mid = (z1 - z0) / 1.6 / 2, (x0 + x1) / 2
+        x0, x1 = mid - half, mid + half
+    aspect = (z1 - z0) / (x1 - x0)
+    if aspect >= 1.0:
+        ax_h = 5.0
+        ax_w = ax_h / aspect
+    else:
+        ax_w = 6.0
+        ax_h = max(ax_w * aspect, 1.2)
+    fw, fh = max(ax_w + 1.3, 4.2), ax_h + 1.4
+    fig = plt.figure(figsize=(fw, fh))
+    ax = fig.add_axes((0.9 / fw, 0.6 / fh, ax_w / fw, ax_h / fh))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(z0, z1)
+    ax.set_aspect("equal", adjustable="box")
     ax.axhline(0.0, color="0.4", lw=1)
-    ax.set_xlabel("x / l")
-    ax.set_ylabel("z / l")
+    ax.set_xlabel(r"$x/\ell$")
+    ax.set_ylabel(r"$z/\ell$")
     (line,) = ax.plot([], [], lw=2.5, color="C0")
-    text = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top")
-    ax.set_title(f"K = {result.curvature_length:g}, beta = {result.beta:g}, tau = {result.tau:g}")
+    ax.set_title(rf"$K = {result.curvature_length:g}$, $\beta = {result.beta:g}$, "
+                 rf"$\tau = {result.tau:g}$, $H = {result.damping:g}$", fontsize=10, pad=18)
+    text = ax.text(0.5, 1.01, "", transform=ax.transAxes, ha="center", va="bottom",
+                   fontsize=9)
 
     def update(i):
         line.set_data(xs[i], zs[i])
         phase = "contact" if times[i] < result.t_jump else "flight"
-        text.set_text(f"T = {times[i]:.3f} ({phase})")
+        text.set_text(f"$T = {times[i]:.3f}$ ({phase})")
         return line, text
 
-    anim = animation.FuncAnimation(fig, update, frames=len(frames), blit=True)
+    anim = animation.FuncAnimation(fig, update, frames=len(frames), blit=False)
     path = str(path)
     writer = animation.PillowWriter(fps=fps) if path.lower().endswith(".gif") else \
         animation.FFMpegWriter(fps=fps)
-    anim.save(path, writer=writer)
+    anim.save(path, writer=writer,
+              progress_callback=(lambda i, n: progress(i + 1, n)) if progress else None)
     plt.close(fig)
     return fig, ax
 

@@ -6,6 +6,7 @@ import math
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import Normalize
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -51,7 +52,7 @@ def _shade_intervals(ax, res, color, alpha=0.6, zorder=0):
 
 
 def plot_phase_slice(ds, damping: float, ax=None, markers: bool | None = None, boundary=None,
-                     colorbar: bool = True, legend: bool = True):
+                     colorbar: bool = True, legend: bool = True, norm=None):
     """One H slice of a sweep (SI Fig. phase).
 
     Jumps are dots coloured by T_jump/T_1 (T_1 = 2 pi/omega_1, the period of the
@@ -75,16 +76,18 @@ def plot_phase_slice(ds, damping: float, ax=None, markers: bool | None = None, b
                       shading="nearest", zorder=0)
     if markers:
         B, Tt = np.meshgrid(beta, tau, indexing="ij")
-        sc = ax.scatter(B[J], Tt[J], c=ratio[J], s=12, cmap="viridis", zorder=3)
+        sc = ax.scatter(B[J], Tt[J], c=ratio[J], s=12, cmap="viridis", norm=norm, zorder=3)
         ax.scatter(B[~J], Tt[~J], marker="*", s=14, color="0.6", zorder=2)
     else:
         masked = np.ma.masked_invalid(np.where(J, ratio, np.nan)).T
-        sc = ax.pcolormesh(beta, tau, masked, cmap="viridis", shading="nearest")
+        sc = ax.pcolormesh(beta, tau, masked, cmap="viridis", norm=norm, shading="nearest")
     if colorbar:
         fig.colorbar(sc, ax=ax, label=r"$T_{\rm jump}/T_1$,  $T_1 = 2\pi/\omega_1$")
-    bb = np.geomspace(max(beta.min(), 1e-9), beta.max(), 200)
+    logx = is_log_spaced(beta)
+    bb = (np.geomspace(beta.min(), beta.max(), 200) if logx
+          else np.linspace(beta.min(), beta.max(), 200))
     ax.plot(bb, TAU_SLOPE * bb, "--", color="tab:blue", lw=1.5)
-    ax.set_xscale("log" if is_log_spaced(beta) else "linear")
+    ax.set_xscale("log" if logx else "linear")
     ax.set_yscale("log" if is_log_spaced(tau) else "linear")
     ax.set_xlim(beta.min(), beta.max())
     ax.set_ylim(tau.min(), tau.max())
@@ -112,15 +115,16 @@ def plot_phase_slices(ds, boundaries=None, markers: bool | None = None):
     nrow = math.ceil(n / ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol + 1.0, 4.2 * nrow),
                              constrained_layout=True, squeeze=False)
+    vals = ds["t_jump_over_T1"].values
+    # one colour scale for every panel (the colour bar is shared)
+    norm = (Normalize(np.nanmin(vals), np.nanmax(vals)) if np.isfinite(vals).any()
+            else Normalize(0.0, 1.0))
     for k, (ax, H) in enumerate(zip(axes.flat, Hs)):
-        plot_phase_slice(ds, H, ax=ax, markers=markers,
+        plot_phase_slice(ds, H, ax=ax, markers=markers, norm=norm,
                          boundary=(boundaries or {}).get(H), colorbar=False, legend=(k == 0))
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    mappable = plt.cm.ScalarMappable(cmap="viridis")
-    vals = ds["t_jump_over_T1"].values
-    if np.isfinite(vals).any():
-        mappable.set_clim(np.nanmin(vals), np.nanmax(vals))
+    mappable = plt.cm.ScalarMappable(norm=norm, cmap="viridis")
     fig.colorbar(mappable, ax=axes[:, -1].tolist(),
                  label=r"$T_{\rm jump}/T_1$,  $T_1 = 2\pi/\omega_1$")
     return fig, axes

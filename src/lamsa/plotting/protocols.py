@@ -101,6 +101,7 @@ def plot_shell_protocol_efficiency(tau, eff, betas, H, tau_eff_factor):
     a.set_xlabel(r"release time scale $\tau$")
     b.set_xlabel(r"mean release time $\int_0^\infty F\,dT/F_0$")
     for ax, lab in ((a, "A"), (b, "B")):
+        ax.set_xscale("log")  # tau is log-spaced
         ax.set_yscale("log")
         ax.set_ylim(1e-2, 100)
         ax.set_ylabel(r"efficiency $\mathcal{E}$ [%]")

@@ -1,0 +1,259 @@
+"""Mechanical checks of a drawn figure (beyond the paper; docs/figures.md).
+
+What a referee looks at first and a machine can check: no text artist overlaps another
+or leaves the canvas, the axes fill a reasonable share of the figure, log-spaced data sit
+on log axes, every line and marker family is explained by a legend (or a colour bar), the
+colour of each damping value H is :func:`lamsa.plotting.colors.h_color`, symbols are
+mathtext and no text speaks of the software's own history.
+
+:func:`check_figure` returns a list of one-line problems (empty: the figure passes).  An
+artist can opt out of the legend check with ``artist.set_gid("direct-label")`` when it
+is labelled in place (a text next to it).
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+__all__ = ["check_figure", "text_artists", "MIN_AXES_SHARE", "DIRECT_LABEL"]
+
+#: smallest share of the canvas the axes (with their colour bars) must cover
+MIN_AXES_SHARE = 0.30
+#: gid of an artist labelled in place (exempt from the legend check)
+DIRECT_LABEL = "direct-label"
+#: overlaps smaller than this many pixels (each way) are anti-aliasing, not a collision
+_PX = 1.0
+
+_PLAIN_SYMBOL = re.compile(r"\b(beta|tau|T_jump|T_1|T1|kappa0|kappa)\b")
+_HISTORY = re.compile(r"\bissue\s*#?\d+", re.IGNORECASE)
+_H_LABEL = re.compile(r"(?<![A-Za-z_\\])H\s*=\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)")
+
+
+def _ticklabels(axis):
+    try:  # the tick labels matplotlib actually draws (inside the view interval)
+        ticks = axis._update_ticks()
+    except Exception:  # pragma: no cover - private API moved
+        ticks = axis.get_major_ticks()
+    out = []
+    for t in ticks:
+        for lab in (t.label1, t.label2):
+            if lab.get_visible() and lab.get_text():
+                out.append(lab)
+    return out
+
+
+def text_artists(fig):
+    """Every visible, non-empty text the figure draws (titles, labels, ticks, legends...)."""
+    from matplotlib.text import Text
+
+    found, seen = [], set()
+
+    def add(t):
+        if isinstance(t, Text) and id(t) not in seen and t.get_visible() and t.get_text().strip():
+            seen.add(id(t))
+            found.append(t)
+
+    for t in fig.texts:
+        add(t)
+    for sub in getattr(fig, "subfigs", []):
+        found.extend(x for x in text_artists(sub) if id(x) not in seen)
+    if getattr(fig, "_suptitle", None) is not None:
+        add(fig._suptitle)
+    for leg in fig.legends:
+        for t in leg.get_texts():
+            add(t)
+        add(leg.get_title())
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label, ax.yaxis.label,
+                  ax.xaxis.get_offset_text(), ax.yaxis.get_offset_text()):
+            add(t)
+        for axis in (ax.xaxis, ax.yaxis):
+            for t in _ticklabels(axis):
+                add(t)
+        for t in ax.texts:
+            add(t)
+        leg = ax.get_legend()
+        if leg is not None and leg.get_visible():
+            for t in leg.get_texts():
+                add(t)
+            add(leg.get_title())
+    return found
+
+
+def _overlap(a, b) -> bool:
+    w = min(a.x1, b.x1) - max(a.x0, b.x0)
+    h = min(a.y1, b.y1) - max(a.y0, b.y0)
+    return w > _PX and h > _PX
+
+
+def _text_problems(fig, renderer) -> list[str]:
+    out = []
+    texts = text_artists(fig)
+    boxes = [t.get_window_extent(renderer) for t in texts]
+    W, H = fig.bbox.width, fig.bbox.height
+    for t, b in zip(texts, boxes):
+        if b.x0 < -_PX or b.y0 < -_PX or b.x1 > W + _PX or b.y1 > H + _PX:
+            out.append(f"text {t.get_text()!r} leaves the canvas")
+    for i in range(len(texts)):
+        for j in range(i + 1, len(texts)):
+            if _overlap(boxes[i], boxes[j]):
+                out.append(f"text {texts[i].get_text()!r} overlaps {texts[j].get_text()!r}")
+    for t in texts:
+        s = t.get_text()
+        plain = re.sub(r"\$[^$]*\$", "", s)  # outside mathtext
+        m = _PLAIN_SYMBOL.search(plain)
+        if m:
+            out.append(f"text {s!r}: plain-text symbol {m.group(0)!r} (use mathtext)")
+        if _HISTORY.search(s):
+            out.append(f"text {s!r} speaks of the software's history")
+    return out
+
+
+def _axes_share(fig, renderer) -> list[str]:
+    area = 0.0
+    for ax in fig.axes:
+        if ax.get_visible():
+            ax.apply_aspect()
+            b = ax.get_window_extent(renderer)
+            area += b.width * b.height
+    share = area / (fig.bbox.width * fig.bbox.height)
+    if share < MIN_AXES_SHARE:
+        return [f"the axes cover {100 * share:.0f} % of the canvas (< {100 * MIN_AXES_SHARE:.0f} %)"]
+    return []
+
+
+def _geometric(values) -> bool:
+    v = np.unique(np.asarray(values, dtype=float))
+    v = v[np.isfinite(v)]
+    if v.size < 5 or v[0] <= 0 or v[-1] / v[0] < 10:
+        return False
+    r = np.diff(np.log(v))
+    return bool(np.ptp(r) <= 1e-3 * abs(r.mean()))
+
+
+def _log_problems(fig) -> list[str]:
+    from matplotlib.collections import PathCollection, QuadMesh
+
+    out = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        cands = []
+        for line in ax.lines:
+            # the sampled (independent) coordinate only: y = exp(-x) on a linear grid is
+            # geometric, and rightly drawn on linear axes
+            cands.append((line.get_xdata(), []))
+        for c in ax.collections:
+            if isinstance(c, PathCollection):
+                off = np.asarray(c.get_offsets())
+                if off.ndim == 2 and off.shape[0]:
+                    cands.append((off[:, 0], off[:, 1]))
+            elif isinstance(c, QuadMesh):
+                xy = np.asarray(c.get_coordinates())
+                cands.append((xy[..., 0].ravel(), xy[..., 1].ravel()))
+        for x, y in cands:
+            for data, scale, name in ((x, ax.get_xscale(), "x"), (y, ax.get_yscale(), "y")):
+                try:
+                    geo = _geometric(np.asarray(data, dtype=float))
+                except (TypeError, ValueError):
+                    geo = False
+                if geo and scale == "linear":
+                    out.append(f"axes {ax.get_title()!r}: log-spaced {name} data on a linear "
+                               f"{name} axis")
+                    break
+    return sorted(set(out))
+
+
+def _rgba(c):
+    from matplotlib.colors import to_rgba
+
+    return tuple(round(float(v), 3) for v in to_rgba(c))
+
+
+def _norm_ls(ls):
+    return {"solid": "-", "dashed": "--", "dotted": ":", "dashdot": "-.", "None": "none",
+            "none": "none", " ": "none", "": "none"}.get(ls, ls)
+
+
+def _family(line):
+    marker = line.get_marker()
+    marker = "none" if marker in (None, "None", "none", "", " ") else str(marker)
+    return (_rgba(line.get_color()), _norm_ls(line.get_linestyle()), marker)
+
+
+def _is_zero_line(line) -> bool:
+    """axhline(0)/axvline(0)-like reference lines (the axes of the plot, not data)."""
+    x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+    return x.size == 2 and ((np.all(y == 0) and line.get_transform() != line.axes.transData)
+                            or (np.all(x == 0) and line.get_transform() != line.axes.transData))
+
+
+def _legend_handles(fig):
+    handles = []
+    legs = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+    for leg in legs:
+        handles.extend(getattr(leg, "legend_handles", None) or getattr(leg, "legendHandles", []))
+    return handles
+
+
+def _legend_problems(fig) -> list[str]:
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    fams = []
+    for h in _legend_handles(fig):
+        if isinstance(h, Line2D):
+            fams.append(_family(h))
+        elif isinstance(h, Patch):
+            fams.append((_rgba(h.get_facecolor()), "patch", "none"))
+    colours = {f[0][:3] for f in fams}
+    styles = {f[1] for f in fams if f[1] != "patch"}
+    marks = {f[2] for f in fams}
+    out = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        for line in ax.lines:
+            if (not line.get_visible() or line.get_gid() == DIRECT_LABEL or _is_zero_line(line)
+                    or len(np.atleast_1d(line.get_xdata())) == 0):
+                continue
+            fam = _family(line)
+            if fam in fams:
+                continue
+            colour_ok = fam[0][:3] in colours
+            # e.g. Fig. 3: colour = model, line style = modulus, each in its own entries
+            style_ok = (fam[1] == "none" or fam[1] in styles) and (fam[2] == "none"
+                                                                    or fam[2] in marks)
+            if not (colour_ok and style_ok):
+                out.append(f"axes {ax.get_title()!r}: a line family (colour {fam[0][:3]}, "
+                           f"style {fam[1]!r}, marker {fam[2]!r}) is in no legend")
+    return sorted(set(out))
+
+
+def _h_colour_problems(fig) -> list[str]:
+    from matplotlib.lines import Line2D
+
+    from lamsa.plotting.colors import h_color
+
+    out = []
+    legs = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
+    for leg in legs:
+        hs = getattr(leg, "legend_handles", None) or getattr(leg, "legendHandles", [])
+        for h, t in zip(hs, leg.get_texts()):
+            m = _H_LABEL.search(t.get_text())
+            if m and isinstance(h, Line2D) and _rgba(h.get_color())[:3] != \
+                    _rgba(h_color(float(m.group(1))))[:3]:
+                out.append(f"legend entry {t.get_text()!r}: colour is not h_color(H)")
+    return out
+
+
+def check_figure(fig) -> list[str]:
+    """Every problem :mod:`lamsa.figures.checks` finds in ``fig`` (one line each)."""
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    return (_text_problems(fig, renderer) + _axes_share(fig, renderer) + _log_problems(fig)
+            + _legend_problems(fig) + _h_colour_problems(fig))

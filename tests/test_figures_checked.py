@@ -1,0 +1,198 @@
+"""Every registered figure, rendered in quick mode, passes the mechanical checks of
+:mod:`lamsa.figures.checks` (issue 16: "Figures a reviewer accepts").
+
+The checks themselves are tested first on figures built to fail them.  Rendering the
+cheap figures runs by default; the expensive ones (seconds to a minute each in quick mode)
+are marked ``slow``.
+"""
+
+from __future__ import annotations
+
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from lamsa.figures import registry  # noqa: E402
+from lamsa.figures.checks import check_figure  # noqa: E402
+from lamsa.plotting.colors import h_color, h_colors  # noqa: E402
+
+# quick-mode figures that render in a few seconds on a quiet machine (the default run)
+CHEAP = {
+    "release_beta10_tau0.01_H0.1", "fig2b_phase_boundaries", "si_phase_H0", "si_phase_H001",
+    "si_release_protocols", "si_airborne_fit", "nonlinear_filmstrip", "latch_force_fit",
+    "elastica_shapes",
+}
+
+
+# -- the checks catch what they should ----------------------------------------------------
+
+def _fig(**kw):
+    fig, ax = plt.subplots(figsize=(5, 4), constrained_layout=True, **kw)
+    return fig, ax
+
+
+def test_good_figure_passes():
+    fig, ax = _fig()
+    x = np.geomspace(1e-3, 1, 20)
+    ax.plot(x, x**2, color=h_color(0.1), label=r"$H = 0.1$")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$\tau$")
+    ax.legend()
+    assert check_figure(fig) == []
+    plt.close(fig)
+
+
+def test_overlapping_text_is_flagged():
+    fig, ax = _fig()
+    ax.plot([0, 1], [0, 1], label="a")
+    ax.legend()
+    ax.text(0.5, 0.5, "first label")
+    ax.text(0.5, 0.5, "second label")
+    assert any("overlaps" in p for p in check_figure(fig))
+    plt.close(fig)
+
+
+def test_text_off_canvas_is_flagged():
+    fig, ax = _fig()
+    fig.text(0.95, 0.5, "a long note that runs off the right edge")
+    assert any("leaves the canvas" in p for p in check_figure(fig))
+    plt.close(fig)
+
+
+def test_small_axes_are_flagged():
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    ax.plot([-0.5, 0.5], [0, 0.05])
+    ax.set_aspect("equal")  # the elastica_shapes strip before issue 16
+    assert any("of the canvas" in p for p in check_figure(fig))
+    plt.close(fig)
+
+
+def test_log_spaced_data_on_linear_axes_is_flagged():
+    fig, ax = _fig()
+    b = np.geomspace(0.1, 30, 12)
+    ax.scatter(*np.meshgrid(b, b), s=3)
+    assert any("log-spaced" in p for p in check_figure(fig))
+    plt.close(fig)
+
+
+def test_line_missing_from_legend_is_flagged():
+    fig, ax = _fig()
+    ax.plot([0, 1], [0, 1], "r-", label="one")
+    ax.plot([0, 1], [1, 0], "b:")
+    ax.legend()
+    assert any("is in no legend" in p for p in check_figure(fig))
+    plt.close(fig)
+
+
+def test_wrong_h_colour_and_plain_symbols_are_flagged():
+    fig, ax = _fig()
+    ax.plot([0, 1], [0, 1], color="tab:pink", label=r"$H = 1$")
+    ax.legend()
+    ax.set_title("beta = 1 (issue 8)")
+    problems = check_figure(fig)
+    assert any("h_color" in p for p in problems)
+    assert any("plain-text symbol 'beta'" in p for p in problems)
+    assert any("history" in p for p in problems)
+    plt.close(fig)
+
+
+# -- one colour per H -----------------------------------------------------------------------
+
+def test_h_colour_is_a_function_of_h_alone():
+    # the set of H a figure shows does not change a colour (Fig. 2A vs 2B vs Fig. 4)
+    assert h_colors([0.1, 1.0])[1.0] == h_colors([0.0, 0.5, 1.0, 10.0])[1.0] == h_color(1.0)
+    paper = (0.0, 0.01, 0.1, 0.5, 1.0, 2.0, 10.0)
+    assert len({h_color(h) for h in paper}) == len(paper)
+
+
+def test_h_colour_largest_h_is_visible_on_white():
+    from matplotlib.colors import to_rgb
+
+    # relative luminance (WCAG); white is 1.  The pale yellow of YlOrBr at H = 10 had
+    # L ~ 0.9; 0.55 keeps a contrast ratio of about 1.7 on white at least, the lines
+    # being 1.6 pt wide (a contrast threshold for thick lines, not text)
+    def lum(c):
+        r = [v / 12.92 if v <= 0.03928 else ((v + 0.055) / 1.055) ** 2.4 for v in to_rgb(c)]
+        return 0.2126 * r[0] + 0.7152 * r[1] + 0.0722 * r[2]
+
+    assert lum(h_color(10.0)) < 0.55
+    with pytest.raises(ValueError, match="damping"):
+        h_color(-1.0)
+
+
+# -- phase --plot: log axes, every H -------------------------------------------------------
+
+def _synthetic_sweep(beta, tau, Hs):
+    import xarray as xr
+
+    B, T = np.meshgrid(beta, tau, indexing="ij")
+    jumped = np.stack([T < 24 * B / np.pi**3 / (1 + 3 * h) for h in Hs])
+    ratio = np.where(jumped, 1 + T, np.nan)
+    return xr.Dataset({"jumped": (("damping", "beta", "tau"), jumped),
+                       "t_jump_over_T1": (("damping", "beta", "tau"), ratio)},
+                      coords={"damping": list(Hs), "beta": beta, "tau": tau})
+
+
+def test_phase_plot_log_grid_on_log_axes_every_h():
+    from lamsa.plotting.phase import plot_phase_slices
+
+    ds = _synthetic_sweep(np.geomspace(0.1, 30, 16), np.geomspace(1e-3, 3, 16), (0, 0.1, 1))
+    fig, axes = plot_phase_slices(ds)
+    shown = [ax for ax in axes.flat if ax.get_visible()]
+    assert len(shown) == 3
+    assert all(ax.get_xscale() == "log" and ax.get_yscale() == "log" for ax in shown)
+    assert [ax.get_title() for ax in shown] == ["$H = 0$", "$H = 0.1$", "$H = 1$"]
+    assert check_figure(fig) == []
+    plt.close(fig)
+
+
+# -- every registered figure ---------------------------------------------------------------
+
+def _render(name, tmp_path, monkeypatch):
+    """Make figure ``name`` (quick) and return the problems of every figure it saves."""
+    found, figs = [], []
+    orig = Figure.savefig
+
+    def savefig(self, *a, **k):
+        found.extend(check_figure(self))
+        figs.append(self)
+        return orig(self, *a, **k)
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+    paths = registry()[name].make(tmp_path, True)
+    assert paths and all(p.exists() for p in paths)
+    return found, figs
+
+
+@pytest.mark.parametrize("name", [
+    n if n in CHEAP else pytest.param(n, marks=pytest.mark.slow) for n in registry()])
+def test_registered_figure_passes_checks(name, tmp_path, monkeypatch):
+    problems, _ = _render(name, tmp_path, monkeypatch)
+    assert problems == []
+
+
+@pytest.mark.slow
+def test_h_colours_agree_across_figures(tmp_path, monkeypatch):
+    # Fig. 2A, 2B and 4 share H = 0.1 and H = 1 (quick mode): one colour each, h_color(H)
+    seen: dict[float, set] = {}
+    for name in ("fig2a_phase_regions", "fig2b_phase_boundaries", "fig4_efficiency"):
+        _, figs = _render(name, tmp_path, monkeypatch)
+        for fig in figs:
+            for ax in fig.axes:
+                leg = ax.get_legend()
+                if leg is None:
+                    continue
+                for h, t in zip(leg.legend_handles, leg.get_texts()):
+                    m = re.search(r"H\s*=\s*([0-9.]+)", t.get_text())
+                    if m:
+                        seen.setdefault(float(m.group(1)), set()).add(h.get_color())
+    assert {0.1, 1.0} <= set(seen)
+    for H, cols in seen.items():
+        assert {matplotlib.colors.to_hex(c) for c in cols} == {h_color(H)}, H
