@@ -43,5 +43,6 @@ for module, extra, args in (("zarr", "zarr", ["-o", "x.zarr"]),
 res = subprocess.run([exe, "reproduce", "--quick", "--only", "si_phase_H0,si_stored_energy",
                       "-o", "smoke-figures"], capture_output=True, text=True)
 assert res.returncode == 0, res.stderr
-assert sorted(p.suffix for p in Path("smoke-figures").iterdir()) == [".png", ".png"]
+# two figures and the contact sheet index.html
+assert sorted(p.suffix for p in Path("smoke-figures").iterdir()) == [".html", ".png", ".png"]
 print(f"lamsa {lamsa.__version__} installed and working: T_jump = {r.t_jump:.6f}")

@@ -196,3 +196,30 @@ def test_h_colours_agree_across_figures(tmp_path, monkeypatch):
     assert {0.1, 1.0} <= set(seen)
     for H, cols in seen.items():
         assert {matplotlib.colors.to_hex(c) for c in cols} == {h_color(H)}, H
+
+
+# -- the contact sheet ----------------------------------------------------------------------
+
+def test_reproduce_writes_contact_sheet(tmp_path, capsys):
+    from lamsa.cli import main
+    from lamsa.figures.contact_sheet import CAPTIONS, CHANGES, MARKER
+
+    assert main(["reproduce", "--quick", "--quiet", "--only", "si_release_protocols",
+                 "-o", str(tmp_path)]) == 0
+    index = tmp_path / "index.html"
+    assert str(index) in capsys.readouterr().out
+    text = index.read_text(encoding="utf-8")
+    assert text.startswith(MARKER)
+    assert 'src="si_release_protocols.png"' in text
+    assert "Force-controlled latch release" in text and "What lamsa changed" in text
+    # a second run into the same folder (--overwrite) keeps the first figure on the sheet
+    assert main(["reproduce", "--quick", "--quiet", "--only", "si_phase_H0",
+                 "-o", str(tmp_path), "--overwrite"]) == 0
+    text = index.read_text(encoding="utf-8")
+    assert 'src="si_release_protocols.png"' in text and 'src="si_phase_H0.png"' in text
+    # every paper figure of the registry has its caption and its changes written down
+    paper = [n for n, f in registry().items() if not f.paper_ref.startswith("beyond")]
+    assert [n for n in paper if n not in CHANGES] == []
+    # one release (SI eq:R, eq:Z) and the elastica shapes are no figure of the paper
+    assert sorted(n for n in paper if n not in CAPTIONS) == \
+        ["elastica_shapes", "release_beta10_tau0.01_H0.1"]

@@ -76,6 +76,14 @@ def run(args) -> int:
     finally:
         bar.close()
         shutil.rmtree(work, ignore_errors=True)
+    if written:  # the contact sheet: every figure in DIR with its caption (issue 16)
+        from lamsa.figures.contact_sheet import write_contact_sheet
+
+        try:
+            written.append(write_contact_sheet(out, figs, quick=bool(args.quick),
+                                               overwrite=args.overwrite))
+        except FileExistsError as exc:
+            raise UserError(str(exc)) from None
     for path in written:
         print(path)
     return 0
