@@ -53,9 +53,11 @@ def fig2b(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.plotting.phase import plot_boundaries
     from lamsa.sweep import boundary
 
-    beta = np.linspace(0.15, 1.5, 10 if quick else 40)
+    # extra beta just above beta_crit ~ 0.186, where the boundaries fall to the abscissa
+    beta = np.unique(np.concatenate((np.linspace(0.15, 1.5, 10 if quick else 40),
+                                     [0.19, 0.2, 0.21, 0.225, 0.25, 0.275])))
     res = {H: boundary(beta, H, n_scan=24 if quick else 80, tol=1e-3 if quick else 1e-4)
-           for H in (FIG2B_DAMPING[::2] if quick else FIG2B_DAMPING)}
+           for H in FIG2B_DAMPING}
     fig, _ = plot_boundaries(res)
     return [_save(fig, Path(outdir), "fig2b_phase_boundaries")]
 
