@@ -223,3 +223,13 @@ def test_reproduce_writes_contact_sheet(tmp_path, capsys):
     # one release (SI eq:R, eq:Z) and the elastica shapes are no figure of the paper
     assert sorted(n for n in paper if n not in CAPTIONS) == \
         ["elastica_shapes", "release_beta10_tau0.01_H0.1"]
+
+
+def test_legend_over_the_curves_is_flagged():
+    fig, ax = _fig()
+    x = np.linspace(0, 1, 50)
+    for k in range(6):
+        ax.plot(x, 0.5 + 0.02 * k + 0 * x, label=f"curve {k} with a long label")
+    ax.legend(loc="center")  # the plot-release legend before issue 16
+    assert any("the legend hides" in p for p in check_figure(fig))
+    plt.close(fig)

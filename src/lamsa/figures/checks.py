@@ -3,7 +3,8 @@
 What a referee looks at first and a machine can check: no text artist overlaps another
 or leaves the canvas, the axes fill a reasonable share of the figure, log-spaced data sit
 on log axes, every line and marker family is explained by a legend (or a colour bar), the
-colour of each damping value H is :func:`lamsa.plotting.colors.h_color`, symbols are
+legend inside the axes hides no more than a few per cent of the lines, the colour of each
+damping value H is :func:`lamsa.plotting.colors.h_color`, symbols are
 mathtext and no text speaks of the software's own history.
 
 :func:`check_figure` returns a list of one-line problems (empty: the figure passes).  An
@@ -17,10 +18,13 @@ import re
 
 import numpy as np
 
-__all__ = ["check_figure", "text_artists", "MIN_AXES_SHARE", "DIRECT_LABEL"]
+__all__ = ["check_figure", "text_artists", "MIN_AXES_SHARE", "DIRECT_LABEL",
+           "LEGEND_COVER_MAX"]
 
 #: smallest share of the canvas the axes (with their colour bars) must cover
 MIN_AXES_SHARE = 0.30
+#: largest share of the drawn lines (by length on the canvas) a legend may hide
+LEGEND_COVER_MAX = 0.03
 #: gid of an artist labelled in place (exempt from the legend check)
 DIRECT_LABEL = "direct-label"
 #: overlaps smaller than this many pixels (each way) are anti-aliasing, not a collision
@@ -251,9 +255,50 @@ def _h_colour_problems(fig) -> list[str]:
     return out
 
 
+def _legend_cover_problems(fig, renderer) -> list[str]:
+    """A legend inside its axes that hides more than LEGEND_COVER_MAX of the drawn line
+    (sampled densely along each line, in display coordinates)."""
+    out = []
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        if leg is None or not leg.get_visible() or not ax.get_visible():
+            continue
+        lb, ab = leg.get_window_extent(renderer), ax.get_window_extent(renderer)
+        if not _overlap(lb, ab):
+            continue  # outside its axes
+        total = hidden = 0
+        for line in ax.lines:
+            if not line.get_visible() or _is_zero_line(line):
+                continue
+            try:
+                xy = line.get_transform().transform(line.get_xydata())
+            except (TypeError, ValueError):
+                continue
+            xy = xy[np.all(np.isfinite(xy), axis=1)]
+            if len(xy) < 2:
+                continue
+            # resample every segment at ~2 px so long straight segments count fully
+            pts = []
+            for a, b in zip(xy[:-1], xy[1:]):
+                n = int(min(max(np.hypot(*(b - a)) / 2.0, 1), 2000))
+                pts.append(a + (b - a) * np.linspace(0, 1, n, endpoint=False)[:, None])
+            pts = np.concatenate(pts)
+            inside_ax = ((pts[:, 0] >= ab.x0) & (pts[:, 0] <= ab.x1) & (pts[:, 1] >= ab.y0)
+                         & (pts[:, 1] <= ab.y1))
+            pts = pts[inside_ax]
+            total += len(pts)
+            hidden += int(((pts[:, 0] > lb.x0) & (pts[:, 0] < lb.x1) & (pts[:, 1] > lb.y0)
+                           & (pts[:, 1] < lb.y1)).sum())
+        if total and hidden / total > LEGEND_COVER_MAX:
+            out.append(f"axes {ax.get_title()!r}: the legend hides {100 * hidden / total:.0f} % "
+                       "of the drawn lines")
+    return out
+
+
 def check_figure(fig) -> list[str]:
     """Every problem :mod:`lamsa.figures.checks` finds in ``fig`` (one line each)."""
     fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
     return (_text_problems(fig, renderer) + _axes_share(fig, renderer) + _log_problems(fig)
-            + _legend_problems(fig) + _h_colour_problems(fig))
+            + _legend_problems(fig) + _legend_cover_problems(fig, renderer)
+            + _h_colour_problems(fig))

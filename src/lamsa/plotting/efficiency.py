@@ -107,7 +107,7 @@ def plot_pessimal(curves, *, found, predicted, predicted_paper=None, axes=None):
     """
     n = len(curves)
     if axes is None:
-        fig, axes = plt.subplots(n, 1, figsize=(7.0, 3.0 * n), constrained_layout=True)
+        fig, axes = plt.subplots(n, 1, figsize=(8.0, 3.0 * n + 0.6), constrained_layout=True)
     axes = np.atleast_1d(axes)
     fig = axes[0].figure
     for i, (ax, c) in enumerate(zip(axes, curves)):
@@ -130,6 +130,8 @@ def plot_pessimal(curves, *, found, predicted, predicted_paper=None, axes=None):
         panel = "AB"[i] if n <= 2 else str(i + 1)
         ax.set_title(rf"({panel}) $\beta={c.beta:g}$, $H={c.H:g}$", fontsize=10)
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+    # one legend for every panel, below them (inside, it hides the vertical lines)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=2,
+               fontsize=8, frameon=False)
     fig.suptitle("Pessimal release times")
     return fig, axes

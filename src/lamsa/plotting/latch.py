@@ -55,7 +55,7 @@ def plot_latch_force_fit(T, f, fits: dict, *, t_end: float, title: str = ""):
     t_end : float
         The unlatching time (marked).
     """
-    fig, ax = plt.subplots(figsize=(5.2, 3.6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(8.4, 3.6), constrained_layout=True)
     ax.plot(T, f, color="k", lw=2.5, label="latch (coupled)")
     styles = ["--", ":", "-."]
     for (label, (tf, ff)), ls in zip(fits.items(), styles * 3):
@@ -67,5 +67,5 @@ def plot_latch_force_fit(T, f, fits: dict, *, t_end: float, title: str = ""):
     ax.set_ylim(-0.02, 1.05)
     if title:
         ax.set_title(title)
-    ax.legend(frameon=False)
+    ax.legend(frameon=False, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the curves
     return fig, ax

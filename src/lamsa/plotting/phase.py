@@ -198,7 +198,9 @@ def plot_boundaries(results, ax=None):
     ``results``: {H: dict from :func:`lamsa.sweep.boundary`}.  Colours as Fig. 2A
     (:func:`lamsa.plotting.colors.h_color`).
     """
-    fig, ax = _axes(ax)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9.0, 4.8), constrained_layout=True)
+    fig = ax.figure
     bmax = 0.0
     for H, res in sorted(results.items()):
         b = np.asarray(res["beta"], dtype=float)
@@ -216,5 +218,6 @@ def plot_boundaries(results, ax=None):
     ax.set_xlabel(r"elastogravity number $\beta$")
     ax.set_ylabel(r"largest jumping release time $\tau$")
     ax.set_title(r"Phase boundaries at small $(\beta, \tau)$")
-    ax.legend(fontsize=9, loc="upper left")
+    # beside the axes: inside, it hides the vertical beta_crit lines
+    ax.legend(fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig, ax
