@@ -38,7 +38,7 @@ def plot_curves_vs_curvature(curves, *, ylabel: str, title: str, xlabel=None, ma
     from matplotlib.patches import Patch
 
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7.4, 4.6), constrained_layout=True)
+        fig, ax = plt.subplots(figsize=(9.6, 4.6), constrained_layout=True)
     else:
         fig = ax.figure
     handles = [Line2D([], [], color="tab:red", lw=1.8, label="linearized theory"),
@@ -68,7 +68,8 @@ def plot_curves_vs_curvature(curves, *, ylabel: str, title: str, xlabel=None, ma
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(handles=handles, fontsize=8.5, loc="upper left", framealpha=0.9)
+    # beside the axes: inside, it hides the curves or the horizontal reference lines
+    ax.legend(handles=handles, fontsize=8.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig, ax
 
 

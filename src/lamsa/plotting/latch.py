@@ -12,6 +12,9 @@ import numpy as np
 
 __all__ = ["plot_latch_zone", "plot_latch_force_fit"]
 
+#: colour-bar labels of the zone map's variables (dimensionless, docs/latch.md)
+_LABELS = {"takeoff_velocity": r"take-off velocity $V$ (dimensionless)"}
+
 
 def plot_latch_zone(maps: dict, *, variable: str = "takeoff_velocity"):
     """Heat maps of ``variable`` over (latch_radius, motor_force), one panel per body.
@@ -29,7 +32,8 @@ def plot_latch_zone(maps: dict, *, variable: str = "takeoff_velocity"):
         F = ds["motor_force"].values
         R = ds["latch_radius"].values
         Z = np.ma.masked_invalid(ds[variable].values)
-        mesh = ax.pcolormesh(R, F, Z, shading="nearest", cmap="viridis")
+        # cell edges half-way in log between samples (the axes are logarithmic)
+        mesh = ax.pcolormesh(_log_edges(R), _log_edges(F), Z, shading="flat", cmap="viridis")
         stuck = ds["stuck"].values
         if stuck.any():
             ax.contourf(R, F, stuck.astype(float), levels=[0.5, 1.5], colors="none",
@@ -39,8 +43,17 @@ def plot_latch_zone(maps: dict, *, variable: str = "takeoff_velocity"):
         ax.set_xlabel("latch radius $R$")
         ax.set_ylabel("motor force $F_m/F_0$")
         ax.set_title(title)
-        fig.colorbar(mesh, ax=ax, label=variable.replace("_", " "))
+        fig.colorbar(mesh, ax=ax, label=_LABELS.get(variable, variable.replace("_", " ")))
     return fig, axes[0]
+
+
+def _log_edges(v):
+    """Cell edges of log-spaced (positive, increasing) samples: geometric mid-points."""
+    v = np.asarray(v, dtype=float)
+    if v.size < 2:
+        return np.array([v[0] / 1.5, v[0] * 1.5])
+    mid = np.sqrt(v[:-1] * v[1:])
+    return np.concatenate(([v[0] ** 2 / mid[0]], mid, [v[-1] ** 2 / mid[-1]]))
 
 
 def plot_latch_force_fit(T, f, fits: dict, *, t_end: float, title: str = ""):

@@ -144,7 +144,9 @@ def plot_jump_regions(data, ax=None, beta_range=None, tau_range=None):
     a sweep Dataset (each H's region edge drawn as the 0.5 contour of ``jumped``, at the
     grid's resolution).  Colours: :func:`lamsa.plotting.colors.h_color`, as in Fig. 2B.
     """
-    fig, ax = _axes(ax)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(9.0, 4.8), constrained_layout=True)
+    fig = ax.figure
     if isinstance(data, dict):
         bmin = min(min(r["beta"]) for r in data.values())
         bmax = max(max(r["beta"]) for r in data.values())
@@ -174,7 +176,7 @@ def plot_jump_regions(data, ax=None, beta_range=None, tau_range=None):
     ax.set_xlabel(r"elastogravity number $\beta$")
     ax.set_ylabel(r"release time $\tau$")
     ax.set_title(r"Jumping region (below each curve) for several damping values $H$")
-    _sorted_legend(ax, fontsize=9, loc="upper left")
+    _sorted_legend(ax, fontsize=9, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside
     return fig, ax
 
 
