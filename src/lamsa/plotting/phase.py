@@ -95,16 +95,22 @@ def plot_phase_slice(ds, damping: float, ax=None, markers: bool | None = None, b
     ax.set_ylabel(r"release time $\tau$")
     ax.set_title(rf"$H = {float(sl['damping']):g}$")
     if legend:
-        handles = [Patch(color=JUMP_GREEN, label="jumping phase"),
-                   Line2D([], [], ls="none", marker="o", ms=4, color=plt.cm.viridis(0.5),
-                          label=r"jump (colour: $T_{\rm jump}/T_1$)" if markers
-                          else r"jump, coloured by $T_{\rm jump}/T_1$"),
-                   Line2D([], [], ls="none", marker="*", ms=6, color="0.6", label="no jump"),
-                   Line2D([], [], ls="--", color="tab:blue", label=ASYMPTOTE_LABEL)]
-        if not markers:
-            handles.pop(2)
-        ax.legend(handles=handles, loc="upper left", fontsize=8, framealpha=0.9)
+        ax.legend(handles=_slice_handles(markers), loc="upper left", fontsize=8,
+                  framealpha=0.9)
     return fig, ax
+
+
+def _slice_handles(markers: bool):
+    """Legend entries of a phase slice: shading, dots (or cells), stars, asymptote."""
+    handles = [Patch(color=JUMP_GREEN, label="jumping phase"),
+               Line2D([], [], ls="none", marker="o", ms=4, color=plt.cm.viridis(0.5),
+                      label=r"jump (colour: $T_{\rm jump}/T_1$)" if markers
+                      else r"jump, coloured by $T_{\rm jump}/T_1$"),
+               Line2D([], [], ls="none", marker="*", ms=6, color="0.6", label="no jump"),
+               Line2D([], [], ls="--", color="tab:blue", label=ASYMPTOTE_LABEL)]
+    if not markers:
+        handles.pop(2)
+    return handles
 
 
 def plot_phase_slices(ds, boundaries=None, markers: bool | None = None):
@@ -119,9 +125,14 @@ def plot_phase_slices(ds, boundaries=None, markers: bool | None = None):
     # one colour scale for every panel (the colour bar is shared)
     norm = (Normalize(np.nanmin(vals), np.nanmax(vals)) if np.isfinite(vals).any()
             else Normalize(0.0, 1.0))
-    for k, (ax, H) in enumerate(zip(axes.flat, Hs)):
+    if markers is None:
+        markers = ds["beta"].size * ds["tau"].size <= 3000
+    for ax, H in zip(axes.flat, Hs):
         plot_phase_slice(ds, H, ax=ax, markers=markers, norm=norm,
-                         boundary=(boundaries or {}).get(H), colorbar=False, legend=(k == 0))
+                         boundary=(boundaries or {}).get(H), colorbar=False, legend=False)
+    # one legend below every panel (inside one, it hides the asymptote or the data)
+    fig.legend(handles=_slice_handles(markers), loc="outside lower center", ncol=4,
+               fontsize=9, frameon=False)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     mappable = plt.cm.ScalarMappable(norm=norm, cmap="viridis")
