@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -79,7 +80,7 @@ class ShellParameters:
         object.__setattr__(self, "H", check_nonnegative("damping H", self.H))
         object.__setattr__(self, "sign", check_sign("curvature_sign", self.sign))
 
-    @property
+    @cached_property  # read on every evaluation of R: computed (and validated) once
     def F0(self) -> float:
         """Signed latch force [Z0_XXX] at X = 1/2 (SI eq:discont_3rd_deriv)."""
         return statics.latch_force(self.beta, self.sign)
