@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -280,7 +281,58 @@ def test_phase_range_with_leading_minus(tmp_path, capsys):
     code, _, err = run(capsys, "phase", "--beta", "-1:3:10", "--tau", "0.1", "--damping",
                        "0.1", "-o", tmp_path / "x.nc")
     line = one_line_error(err)
-    assert code == 2 and "expected one argument" not in line and "> 0" in line
+    assert code == 2 and "expected one argument" not in line
+    assert "-1 is outside the allowed range [1e-06, 1e+06]" in line
+
+
+def _numeric_options():
+    """(command, flag, nargs) of every option of every sub-command that takes values."""
+    import argparse
+
+    parser = lamsa.cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    out = []
+    for name, sp in sorted(sub.choices.items()):
+        for action in sp._actions:
+            if not action.option_strings or action.nargs == 0 or action.choices:
+                continue
+            if isinstance(action, (argparse._HelpAction, argparse._VersionAction)):
+                continue
+            n = action.nargs if isinstance(action.nargs, int) else 1
+            out.append((name, action.option_strings[-1], n))
+    return out
+
+
+@pytest.mark.parametrize("value", ["-1e3", "-1:3:10", "-.5", "-inf", "-1,2", "-2E-3:1:4:log"])
+def test_every_option_reads_a_leading_minus_as_its_value(value):
+    # issue 17: `--beta -1e3`, `--beta -1:3:10`, `--velocity 1 -2e3` were read as a missing
+    # value ("expected one argument") since argparse knows only -1 and -1.5 as numbers. Every
+    # value-taking option of every command (found from the parser) must take the word and
+    # then accept it or refuse it with its own message, never misparse it.
+    import argparse
+
+    parser = lamsa.cli.build_parser()
+
+    class Refused(Exception):
+        pass
+
+    def error(message):
+        raise Refused(message)
+
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for sp in sub.choices.values():
+        sp.error = error
+    options = _numeric_options()
+    assert len(options) > 50  # the discovery found the options
+    for command, flag, n in options:
+        argv = [command, flag, *(["1"] * (n - 1)), value]
+        try:
+            parser.parse_args(argv)
+        except Refused as exc:
+            msg = str(exc)
+            assert not re.search(r"expected (one|\d+|at most one) argument", msg), (argv, msg)
+            assert "unrecognized" not in msg, (argv, msg)
+            assert msg.startswith(f"argument {flag}") or "required" in msg, (argv, msg)
 
 
 def test_boundary_null_has_a_reason(capsys):
@@ -437,3 +489,4 @@ def test_efficiency_tau_zero_on_many_curves_is_refused(capsys):
     code, _, err = run(capsys, "efficiency", "--beta", "1,0.1,1e-6", "--damping",
                        "0.03162:3.031:4", "--tau=0:3197:2", "--json", "--quiet")
     assert code == 2 and "tau = 0" in one_line_error(err)
+

@@ -37,8 +37,8 @@ def test_phase_log_axis_and_zarr_resume(tmp_path):
     (["--beta", "2:1:5"], "inverted"),
     (["--beta", "1:2:0"], "N must be"),
     (["--beta", "0:2:3:log"], "log axis"),
-    (["--beta=-1,2"], "> 0"),
-    (["--beta", "-1:3:10"], "> 0"),  # a leading minus is read as part of the value (issue 17)
+    (["--beta=-1,2"], "-1 is outside the allowed range [1e-06, 1e+06]"),
+    (["--beta", "-1:3:10"], "-1 is outside the allowed range [1e-06, 1e+06]"),  # a leading minus is read as part of the value (issue 17)
     (["--tau=-0.1,0.2"], "-0.1 is outside the allowed range"),
     (["--tau", ""], "empty"),
     (["--modes", "zero"], "modes"),

@@ -26,6 +26,7 @@ import argparse
 import importlib
 import importlib.util
 import os
+import re
 import sys
 
 from lamsa._optional import OptionalDependencyError
@@ -62,7 +63,22 @@ COMMAND_MODULES = (
 CRASH_DIR_ENV = "LAMSA_CRASH_DIR"
 
 
+#: a word that is a value, not an option, although it starts with a minus: a number
+#: (``-1``, ``-1e3``, ``-.5``, ``-inf``, ``-nan``), a range or list starting with one
+#: (``-1:3:10``, ``-1,2``).  argparse's own pattern knows only ``-1`` and ``-1.5``: it took
+#: ``--beta -1e3`` or ``--velocity 1 -2e3`` for a missing value (issue 17).  No option of
+#: lamsa looks like this, so every such word is a value (given to the option before it, and
+#: refused there with its range if it is outside).
+_NEGATIVE_VALUE = re.compile(r"^-(\.?\d|inf(inity)?([:,]|$)|nan([:,]|$))", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse's hook for words that look like negative numbers (the one place for
+        # every option, whatever its nargs)
+        self._negative_number_matcher = _NEGATIVE_VALUE
+
     def error(self, message: str):  # argparse's own usage errors: exit 2, one line
         message = " ".join(message.splitlines())  # an argument holding a newline stays one line
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -146,36 +162,6 @@ def _subparser(parser, argv):
     return None
 
 
-def _looks_negative(tok: str) -> bool:
-    t = tok[1:2]
-    return tok.startswith("-") and (t.isdigit() or t == "." or tok[1:4].lower() in ("inf", "nan"))
-
-
-def _join_negative_values(parser, argv: list[str]) -> list[str]:
-    """``--beta -1:3:10`` -> ``--beta=-1:3:10``: argparse reads a value with a leading minus
-    that is not a plain number as an option; a value-taking option followed by such a
-    word takes it as its value (issue 17: ranges may start with a minus)."""
-    sp = _subparser(parser, argv)
-    if sp is None:
-        return argv
-    out, i = [], 0
-    while i < len(argv):
-        tok = argv[i]
-        action = sp._option_string_actions.get(tok)
-        if (action is not None and action.nargs is None and action.option_strings
-                and not isinstance(action, (argparse._StoreTrueAction,
-                                            argparse._StoreFalseAction,
-                                            argparse._StoreConstAction,
-                                            argparse._CountAction))
-                and i + 1 < len(argv) and _looks_negative(argv[i + 1])):
-            out.append(f"{tok}={argv[i + 1]}")
-            i += 2
-            continue
-        out.append(tok)
-        i += 1
-    return out
-
-
 def _empty_values(sp, args) -> str | None:
     """The flag of a single-value option that argparse left holding a list, if any."""
     for action in getattr(sp, "_actions", ()):
@@ -224,7 +210,6 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``lamsa`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(argv)
-    argv = _join_negative_values(parser, argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # usage errors (status 2) and --help/--version (status 0)

@@ -235,9 +235,12 @@ def _axis_spec(prefix, text, positive, lo, hi, allow_zero, max_points, reason):
         spec, checked = ("list", values), values
     if not all(math.isfinite(v) for v in checked):
         raise UserError(f"{prefix}values must be finite, got {text!r}")
-    if positive and any(v <= 0 for v in checked):
-        raise UserError(f"{prefix}values must be > 0, got {text!r}")
     bad = [v for v in checked if not _in_range(v, lo, hi, False, False, allow_zero)]
+    if positive and lo <= 0 and not bad and any(v <= 0 for v in checked):
+        # a positive axis without a lower bound of its own: the range is (0, hi]
+        bad = [v for v in checked if v <= 0]
+        raise UserError(f"{prefix}{bad[0]:g} is outside the allowed range "
+                        f"{_range_text(0.0, hi, lo_open=True)} (docs/limits.md)")
     if bad:
         why = f"; {reason}" if reason else ""
         raise UserError(f"{prefix}{bad[0]:g} is outside the allowed range "
