@@ -9,6 +9,7 @@ process (exit status of the console script, broken pipe, imports).
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import subprocess
@@ -490,3 +491,33 @@ def test_efficiency_tau_zero_on_many_curves_is_refused(capsys):
                        "0.03162:3.031:4", "--tau=0:3197:2", "--json", "--quiet")
     assert code == 2 and "tau = 0" in one_line_error(err)
 
+
+@pytest.mark.parametrize("flag,core_name", [("--beta", "beta"), ("--curvature", "K")])
+def test_elastica_cli_ranges_are_the_core_ranges(flag, core_name):
+    # issue 17 review: `lamsa elastica --beta 1e-6` passed the CLI's check (the shell's
+    # BETA_MIN) but the core's minimum is ELASTICA_BETA_MIN = 1e-4.  The command now takes its
+    # bounds from lamsa.core.limits: just outside each bound both refuse, just inside both
+    # accept (the core's check is called without solving anything)
+    import argparse
+
+    from lamsa.core import elastica, limits
+
+    parser = lamsa.cli.build_parser(["elastica"])
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    parse = sub.choices["elastica"]._option_string_actions[flag].type
+    lo, hi = {"beta": (limits.ELASTICA_BETA_MIN, limits.BETA_MAX),
+              "K": (limits.ELASTICA_K_MIN, limits.ELASTICA_K_MAX)}[core_name]
+    for value, ok in ((lo * (1 - 1e-9), False), (lo, True), (hi, True),
+                      (hi * (1 + 1e-9), False)):
+        K, beta = (1.0, value) if core_name == "beta" else (value, math.inf)
+        try:
+            elastica._validate(K, beta, -1)
+            core_ok = True
+        except ValueError:
+            core_ok = False
+        try:
+            parse(repr(value))
+            cli_ok = True
+        except argparse.ArgumentTypeError:
+            cli_ok = False
+        assert core_ok == cli_ok == ok, (flag, value, core_ok, cli_ok)

@@ -10,11 +10,13 @@ from ._common import UserError, print_json, real
 
 def register(sub) -> None:
     p = sub.add_parser("elastica", help="latch force and stored energy of the latched elastica")
-    p.add_argument("--curvature", type=real(L.K_MIN, L.ELASTICA_K_MAX), required=True,
-                   help=f"K = l |kappa0| in [{L.K_MIN:g}, {L.ELASTICA_K_MAX:g}]")
-    p.add_argument("--beta", type=real(L.BETA_MIN, L.BETA_MAX, allow_inf=True), default=math.inf,
-                   help=f"elastogravity number in [{L.BETA_MIN:g}, {L.BETA_MAX:g}] or inf "
-                        "(default inf: weak gravity)")
+    # the ranges are the core's (lamsa.core.limits, checked again by latched_state)
+    p.add_argument("--curvature", type=real(L.ELASTICA_K_MIN, L.ELASTICA_K_MAX), required=True,
+                   help=f"K = l |kappa0| in [{L.ELASTICA_K_MIN:g}, {L.ELASTICA_K_MAX:g}]")
+    p.add_argument("--beta", type=real(L.ELASTICA_BETA_MIN, L.BETA_MAX, allow_inf=True),
+                   default=math.inf,
+                   help=f"elastogravity number in [{L.ELASTICA_BETA_MIN:g}, {L.BETA_MAX:g}] or "
+                        "inf (default inf: weak gravity)")
     p.add_argument("--method", choices=("shooting", "elliptic"), default="shooting",
                    help="elliptic: the paper's weak-gravity closed form (needs beta = inf)")
     p.add_argument("--json", action="store_true", help="print one JSON document")

@@ -17,6 +17,9 @@ from lamsa.core.limits import (  # noqa: F401 - re-exported for the command modu
     BETA_MIN,
     BOUNDARY_TOL_MAX,
     BOUNDARY_TOL_MIN,
+    ELASTICA_BETA_MIN,
+    ELASTICA_K_MAX,
+    ELASTICA_K_MIN,
     H_MAX,
     MS_BETA_MAX,
     MS_BETA_MIN,
@@ -122,9 +125,8 @@ SEED_MAX = 2**32 - 1
 LARVA_MODULUS_RANGE = (1e-3, 1e12)
 
 # ------------------------------------------------------------------ curvature (non-linear)
-#: K = l |kappa0| of the elastica and the rod: below 1e-6 the arch is flat to round-off
-#: (the linear theory is exact there: use `lamsa jump`); the arch closes into a circle at 2 pi
+#: K = l |kappa0| of the rod: below 1e-6 the arch is flat to round-off (the linear theory is
+#: exact there: use `lamsa jump`); the arch closes into a circle at 2 pi (ROD_K_MAX).  The
+#: elastica's K and beta ranges are the core's (ELASTICA_K_MIN, ELASTICA_K_MAX,
+#: ELASTICA_BETA_MIN, imported above: one source for the library and `lamsa elastica`)
 K_MIN = 1e-6
-#: elastica K: the branch of latched states ends at a fold (K ~ 13 at weak gravity, see
-#: docs/elastica.md); past it the answer is "no admissible latched state", up to this bound
-ELASTICA_K_MAX = 1e3
