@@ -101,16 +101,65 @@ def test_initial_state_is_latched_shape_at_rest(sign):
        sign=st.sampled_from([-1, 1]), T=st.floats(0.0, 0.2))
 # a damping this small once overflowed the block-length estimate 30/(decay h)
 @example(beta=1.0, tau=1.0, H=1.1125369292536007e-308, sign=-1, T=0.0)
+# a fast release: 1.43e-6 against the former fixed 1e-6 (see natural_bc_tolerance)
+@example(beta=1.0, tau=0.0078125, H=0.0, sign=-1, T=0.125)
 def test_symmetry_and_boundary_conditions(beta, tau, H, sign, T):
     """Z(X) = Z(1 - X); Z(0) = Z(1) = 0 exactly (essential); Z_X(1/2) = 0 (symmetry);
     Z_XX(0) = s is natural (weak), satisfied to discretisation accuracy."""
-    sol = nm.solve_mol(beta, tau, H, sign=sign, t_end=0.2, n_grid=48)
+    N = 48
+    sol = nm.solve_mol(beta, tau, H, sign=sign, t_end=0.2, n_grid=N)
     X = np.linspace(0, 0.5, 9)
     np.testing.assert_allclose(sol.shape(X, T), sol.shape(1 - X, T), atol=1e-15)
     assert abs(sol.shape([0.0, 1.0], T)).max() < 1e-15
     assert abs(sol.shape([0.5], T, 1)[0]) < 1e-13
-    # natural condition: measured |Z_XX(0) - s| <= 1e-8 at N = 48 over this range
-    assert abs(sol.shape([0.0], T, 2)[0] - sign) < 1e-6
+    F0 = statics.latch_force(beta, sign)
+    assert abs(sol.shape([0.0], T, 2)[0] - sign) < natural_bc_tolerance(F0, tau, N)
+
+
+#: measured max over T in [0, 0.2] of |Z_XX(0) - s| tau N^4/|F0| at N = 48: 0.022-0.024 for
+#: beta in {0.15, 1, 30}, tau in {1e-3, 7.8e-3, 0.1, 3}, H in {0, 10}, both signs
+NATURAL_BC_CONSTANT = 0.024
+
+
+def natural_bc_tolerance(F0: float, tau: float, N: int) -> float:
+    """Bound on the Galerkin residual of the natural condition Z_XX(0) = s at degree N.
+
+    The release starts with the load rate F0 f'(0) = -F0/tau, which sets the shell into
+    free vibration with modal amplitudes ~ |F0|/(tau n^6 pi^6) (the quasi-static part, a
+    quartic, is exact in the basis).  The degree-N basis resolves these modes only up to
+    n ~ N, and the weakly imposed Z_XX(0) = s is missed by ~ C |F0|/(tau N^4)
+    (test_natural_bc_residual_converges checks both the 1/tau and the N^-4 law).  The
+    former fixed tolerance 1e-6 ignored the 1/tau: it held for tau >~ 0.1 and failed for
+    the fast releases the strategy also draws (1.43e-6 at tau = 2^-7, 3e-5 at tau = 1e-3).
+    Factor 2 over the measured constant: its spread over the parameters, the N^-4 fit.
+    """
+    return 2 * NATURAL_BC_CONSTANT * abs(F0) / (tau * N**4)
+
+
+def test_natural_bc_residual_converges():
+    """The natural-condition residual |Z_XX(0) - s| is a discretisation error: it falls as
+    N^-4 with the basis degree and grows as 1/tau (the free vibration excited by the load
+    rate F0/tau), as natural_bc_tolerance says (the hypothesis example beta = 1,
+    tau = 2^-7, H = 0, T = 0.125 that gave 1.43e-6 at N = 48)."""
+    beta, H, sign = 1.0, 0.0, -1
+    Ts = np.linspace(0.0, 0.2, 21)
+
+    def residual(tau, N):
+        sol = nm.solve_mol(beta, tau, H, sign=sign, t_end=0.2, n_grid=N)
+        return max(abs(sol.shape([0.0], t, 2)[0] - sign) for t in Ts)
+
+    Ns = np.array([24, 32, 48, 64, 96])
+    errs = np.array([residual(2.0**-7, N) for N in Ns])
+    slope = np.polyfit(np.log(Ns), np.log(errs), 1)[0]
+    # measured -4.0 (p-version convergence of the second derivative at the boundary for
+    # modal amplitudes ~ n^-6); -3.5 leaves room for the pre-asymptotic N = 24
+    assert slope < -3.5
+    taus = np.array([1e-3, 2.0**-7, 0.1, 1.0])
+    errs_tau = np.array([residual(t, 48) for t in taus])
+    slope_tau = np.polyfit(np.log(taus), np.log(errs_tau), 1)[0]
+    assert slope_tau == pytest.approx(-1.0, abs=0.05)  # measured -1.00
+    F0 = statics.latch_force(beta, sign)
+    assert (errs_tau <= natural_bc_tolerance(F0, taus, 48)).all()
 
 
 def test_energy_balance_undamped():
