@@ -160,3 +160,23 @@ def test_core_install_is_light_and_dev_pulls_everything():
     for name in ("dask", "zarr", "netcdf", "docs"):
         assert name in all_extras
     assert any(d.startswith("lamsa[all]") for d in extras["dev"])
+
+
+def test_show_files_shows_each_png_at_its_size_and_lists_the_rest(tmp_path, capsys):
+    # the gallery scripts' shared display step (lamsa.figures.show_files)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from lamsa.figures import show_files
+
+    fig = plt.figure(figsize=(3, 2), dpi=100)
+    fig.savefig(tmp_path / "a.png", dpi=100)
+    plt.close(fig)
+    (tmp_path / "b.nc").write_bytes(b"")
+    shown = show_files([tmp_path / "a.png", str(tmp_path / "b.nc")])
+    assert len(shown) == 1
+    assert tuple(shown[0][0].get_size_inches() * 100) == pytest.approx((300, 200))
+    assert "also written: b.nc" in capsys.readouterr().out
+    plt.close("all")

@@ -12,23 +12,14 @@ import inspect
 import tempfile
 from pathlib import Path
 
-import matplotlib.pyplot as plt
-
-from lamsa.figures import registry
+from lamsa.figures import registry, show_files
 
 figure = registry()["si_airborne_fit"]
 paths = figure.make(Path(tempfile.mkdtemp()), True)  # True: quick sizes
 
 # %%
-# The figure as written:
-for path in paths:
-    if path.suffix == ".png":
-        image = plt.imread(path)
-        fig, ax = plt.subplots(figsize=(image.shape[1] / 100, image.shape[0] / 100), dpi=100)
-        ax.imshow(image)
-        ax.set_axis_off()
-    else:
-        print("also written:", path.name)
+# The figure as written (each PNG file shown at its own size, other files listed):
+show_files(paths)
 
 # %%
 # The function that draws it:

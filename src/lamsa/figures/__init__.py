@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-__all__ = ["Figure", "register", "registry", "FIGURE_MODULES"]
+__all__ = ["Figure", "register", "registry", "show_files", "FIGURE_MODULES"]
 
 # Modules that register figures; missing ones are skipped so issues land independently.
 FIGURE_MODULES = (
@@ -61,3 +61,35 @@ def registry() -> dict[str, Figure]:
         if importlib.util.find_spec(modname) is not None:
             importlib.import_module(modname)
     return dict(_REGISTRY)
+
+
+def show_files(paths) -> list:
+    """Show the PNG files a figure wrote, one matplotlib figure each, at their own size.
+
+    Beyond the paper: a display helper for the gallery (docs/gallery) and notebooks, so
+    that a script shows exactly the file ``lamsa reproduce`` writes.  Files that are not
+    PNG images (netCDF data, GIF animations) are listed on stdout instead.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+        The files, e.g. the list returned by ``registry()[name].make(outdir, quick)``.
+
+    Returns
+    -------
+    list of (matplotlib.figure.Figure, matplotlib.axes.Axes)
+        One pair per PNG file shown.
+    """
+    import matplotlib.pyplot as plt
+
+    shown = []
+    for path in map(Path, paths):
+        if path.suffix.lower() != ".png":
+            print("also written:", path.name)
+            continue
+        image = plt.imread(path)
+        fig, ax = plt.subplots(figsize=(image.shape[1] / 100, image.shape[0] / 100), dpi=100)
+        ax.imshow(image)
+        ax.set_axis_off()
+        shown.append((fig, ax))
+    return shown
