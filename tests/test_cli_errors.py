@@ -521,3 +521,29 @@ def test_elastica_cli_ranges_are_the_core_ranges(flag, core_name):
         except argparse.ArgumentTypeError:
             cli_ok = False
         assert core_ok == cli_ok == ok, (flag, value, core_ok, cli_ok)
+
+
+def test_nonlinear_light_shell_flight_is_bounded(capsys, monkeypatch):
+    # fuzz finding (issue 17): `nonlinear --curvature 3 --beta 58376 --tau 0.05` ran the
+    # flight to the apex, which lasts ~ beta V/K with gravity K/beta: 2.8e9 steps (20.6 GiB,
+    # MemoryError after minutes).  The flight now stops at ROD_FLIGHT_STEPS_MAX steps and says
+    # the apex was not reached.  The limit is lowered here so that the test is quick.
+    from lamsa.core import limits, rod
+
+    limits_default = limits.ROD_FLIGHT_STEPS_MAX
+    monkeypatch.setattr(limits, "ROD_FLIGHT_STEPS_MAX", 3000)
+    r = rod.nonlinear_jump(3.0, 58376.0, 0.05, n_segments=8)
+    assert r.jumped and r.status == 0 and math.isnan(r.jump_height_rod)
+    assert "apex not reached" in r.message and "3000 steps" in r.message
+    assert len(r.times) < 3000 + (5 + 20 * 0.05) / r.dt + 10  # contact phase + capped flight
+    with pytest.raises(ValueError, match="t_flight_max .* over the limit 3000"):
+        rod.nonlinear_jump(3.0, 10.0, 0.05, n_segments=8, t_flight_max=1e3)
+    # a heavier shell reaches its apex well inside the real limit: unchanged
+    with monkeypatch.context() as mp:
+        mp.setattr(limits, "ROD_FLIGHT_STEPS_MAX", limits_default)
+        ok = rod.nonlinear_jump(3.0, 10.0, 0.05, n_segments=8)
+    assert math.isfinite(ok.jump_height_rod) and "apex reached" in ok.message
+    code, out, err = run(capsys, "nonlinear", "--curvature", "3", "--beta", "58376", "--tau",
+                         "0.05", "--segments", "8", "--no-error-estimate", "--json")
+    assert code == 0 and "Traceback" not in err
+    assert "apex not reached" in json.loads(out)["message"]

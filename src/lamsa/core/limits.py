@@ -19,7 +19,7 @@ __all__ = [
     "BETA_MIN", "BETA_MAX", "TAU_MIN", "TAU_MAX", "H_MAX",
     "RTOL_MIN", "RTOL_MAX", "T_RTOL_MIN", "T_RTOL_MAX", "TAU_RTOL_MIN", "TAU_RTOL_MAX",
     "BOUNDARY_TOL_MIN", "BOUNDARY_TOL_MAX",
-    "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX",
+    "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MAX", "ROD_FLIGHT_STEPS_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX",
     "SERIES_MODES_MAX", "ParameterTypeError",
     "check_real_scalar", "check_range", "check_shell_groups",
 ]
@@ -76,6 +76,12 @@ ELASTICA_BETA_MIN = 1e-4
 # ------------------------------------------------------------ non-linear rod (dynamics)
 #: the run lasts 5 + 20 tau with steps <= 0.2/N^2: above 100, > 4e7 steps at N = 64
 ROD_TAU_MAX = 100.0
+#: most time steps of the rod's free flight to the apex: the flight lasts ~ beta V/K (gravity
+#: K/beta in rod units), so a light shell (large beta) flies for ever: beta = 6e4, K = 3 asked
+#: for 2.8e9 steps (20.6 GiB, hours; fuzz finding).  1e6 steps are ~49 time units at
+#: N = 64 (~15 s; the apex of beta = 10, K = 3 takes ~5e4); a longer flight stops there and
+#: says that the apex was not reached
+ROD_FLIGHT_STEPS_MAX = 1_000_000
 
 # ------------------------------------------------------------------------- mass-spring
 #: mass-spring beta = k l0/(m1 g): same reasons as the shell's beta (gravity dominant/negligible)

@@ -498,6 +498,24 @@ def latched_states(K: float, beta: float, n_segments: int = 64, *, error_estimat
             for s in segs}
 
 
+def _flight_time(beta: float, V: float, K: float, dt: float,
+                 t_flight_max: float | None) -> tuple[float, bool]:
+    """(duration, capped) of the flight phase: ``t_flight_max``, or 4 beta V/K + 1 (twice
+    the ballistic apex time, gravity K/beta) capped at ``ROD_FLIGHT_STEPS_MAX`` steps of
+    ``dt`` (beyond the paper; docs/limits.md).  An explicit ``t_flight_max`` over the cap
+    raises ``ValueError``."""
+    longest = limits.ROD_FLIGHT_STEPS_MAX * dt
+    if t_flight_max is not None:
+        tf = check_positive("t_flight_max", t_flight_max)
+        if tf > longest:
+            raise ValueError(f"t_flight_max = {tf:g} needs {math.ceil(tf / dt)} steps of "
+                             f"dt = {dt:g}, over the limit {limits.ROD_FLIGHT_STEPS_MAX} "
+                             "(docs/limits.md)")
+        return tf, False
+    tf = 4.0 * beta * max(V, 0.0) / K + 1.0
+    return (tf, False) if tf <= longest else (longest, True)
+
+
 def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="exponential",
                    n_segments: int = 64, *, dt: float | None = None, t_max: float | None = None,
                    flight: bool = True, t_flight_max: float | None = None,
@@ -530,7 +548,9 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     flight : bool
         Integrate the free flight after lift-off up to the apex.
     t_flight_max : float, optional
-        Longest flight integrated; default 4 beta V/K + 1 (twice the ballistic apex time).
+        Longest flight integrated; default 4 beta V/K + 1 (twice the ballistic apex time),
+        at most ``ROD_FLIGHT_STEPS_MAX`` steps (a longer flight stops there, and the
+        message says the apex was not reached; an explicit value over it is refused).
     frame_every : int
         Store node positions every this many steps (0: none) for animations.
     error_estimate : bool
@@ -644,8 +664,9 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     all_times = times_c
     all_ser = ser_c
     all_frames = frames
+    capped = False
     if flight:
-        tf = (4.0 * beta * max(V, 0.0) / K + 1.0) if t_flight_max is None else t_flight_max
+        tf, capped = _flight_time(beta, V, K, dt, t_flight_max)
         nf = int(math.ceil(tf / dt))
         zeros = np.zeros(nf + 1)
         zc0 = ser_c[n_done, 3]
@@ -673,6 +694,10 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
                                       tgrid[n_done] + dt * frame_every * np.arange(len(frames_f))))
             all_frames = np.concatenate((frames, frames_f))
     status, msg = 0, "lift-off" + (" and apex reached" if np.isfinite(height) else "")
+    if capped and not np.isfinite(height):
+        msg += (f"; apex not reached: the flight was stopped after "
+                f"{limits.ROD_FLIGHT_STEPS_MAX} steps (T = {tf:.4g} after lift-off; weak "
+                f"gravity, beta = {beta:g}, makes the flight ~ beta V/K long; docs/limits.md)")
     if not certified:
         msg += "; lift-off NOT certified (reaction grazes zero before the crossing)"
     return NonlinearJump(K, beta, tau, H, pname, n, dt, True, t_jump, V, eff, E0, height, t_apex,
