@@ -8,7 +8,9 @@ L (sup |R'| on [a, inf)) proves R > 0 on it,
     min_[a,b] R >= (R(a) + R(b) - L (b - a)) / 2 > 0,
 
 otherwise it is bisected.  The first interval that cannot be cleared and holds a
-non-positive value brackets the first root, which is then polished with brentq.
+non-positive value brackets the first root, which is then polished with Brent's method
+(:func:`lamsa.core._brent.brentq`, not scipy.optimize: its import alone costs more than a
+jump, issue 20).
 The caller supplies f (vectorised), the bound L(t) and a window; certificates of
 "no root after the window" are model specific (see :mod:`lamsa.core.shell.jump`).
 """
@@ -20,7 +22,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq
+
+from ._brent import brentq
 
 __all__ = ["RootSearch", "first_zero"]
 
@@ -186,7 +189,10 @@ def _nan(x: float) -> float:
 def _polish(f, a, b, fa, fb, xtol) -> float:
     if fb == 0:
         return b
+    # (until issue 20 this called scipy's brentq with rtol=4e-16, below scipy's smallest
+    # 4 eps: it raised ValueError every time and the unpolished end b was returned)
     try:
-        return brentq(lambda t: float(f(np.array([t]))[0]), a, b, xtol=xtol, rtol=4e-16)
+        return brentq(lambda t: float(f(np.array([t]))[0]), a, b, xtol=xtol,
+                      rtol=4 * 2.220446049250313e-16)
     except ValueError:  # pragma: no cover - bracket is a sign change by construction
         return b

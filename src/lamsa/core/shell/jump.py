@@ -228,14 +228,14 @@ def _coarse_series(series: ModalSeries):
 
 def _refine_min(series: ModalSeries, t: float, h: float, t_end: float = math.inf) -> float:
     """R at the local minimum near t (full series), by a bounded scalar minimisation."""
-    from scipy.optimize import minimize_scalar
+    from .._brent import fminbound  # Brent's localmin, as minimize_scalar(method="bounded")
 
     if math.isnan(t):
         return math.nan
     a, b = max(0.0, t - 2 * h), min(t + 2 * h, t_end)
-    res = minimize_scalar(lambda x: float(series.reaction_force(np.array([x]))[0]),
-                          bounds=(a, b), method="bounded", options={"xatol": 1e-12})
-    return float(min(res.fun, series.reaction_force(np.array([t]))[0]))
+    _, fun = fminbound(lambda x: float(series.reaction_force(np.array([x]))[0]), a, b,
+                       xatol=1e-12)
+    return float(min(fun, series.reaction_force(np.array([t]))[0]))
 
 
 def _velocity(series: ModalSeries, t: float) -> float:

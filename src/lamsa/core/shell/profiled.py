@@ -36,14 +36,15 @@ from functools import lru_cache
 
 import numpy as np
 import numpy.polynomial.legendre as npleg
-import scipy.linalg as sla
-from scipy.special import roots_legendre
 
 from .._validate import check_int, check_nonnegative, check_positive, check_real, check_sign
 from ..liftoff import first_zero
 from . import jump as _jump
 from .modal import ShellParameters
 from .numerical import half_strip_basis
+
+# scipy.linalg and scipy.special are imported inside the functions that use them: a
+# uniform strip (every `lamsa jump` without a profile) never needs them (issue 20)
 
 __all__ = [
     "MAX_PROFILE_COEFFICIENTS",
@@ -307,6 +308,9 @@ class _Discretisation:
 
 @lru_cache(maxsize=64)
 def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
+    import scipy.linalg as sla
+    from scipy.special import roots_legendre
+
     N = n_grid
     C = _half_basis(N)
     K_max = max(len(profile.thickness), len(profile.curvature), 1)
@@ -407,6 +411,7 @@ def profiled_statics(beta: float, sign: int = -1, thickness=(), curvature=(), *,
     the latch constraint Z0(1/2) = 0 fixing F0; E0 by Gauss quadrature of the discrete
     Z0 (doubled for the full strip).
     """
+    import scipy.linalg as sla
     beta = check_positive("beta", beta)
     s = check_sign("curvature_sign", sign)
     prof = _profile(thickness, curvature)
@@ -431,6 +436,7 @@ def _damped_modes(disc: _Discretisation, H: float):
     x = (Omega eta, eta') obeys x' = A x with A = [[0, Omega], [-Omega, -H Ehat]]
     (well conditioned: skew part plus the drag).  Returns (mu, V, V^-1).
     """
+    import scipy.linalg as sla
     nb = disc.lam.size
     Om = np.sqrt(disc.lam)
     A = np.zeros((2 * nb, 2 * nb))
