@@ -25,17 +25,38 @@ import json, sys
 from lamsa.cli import main
 rc = main(sys.argv[1:])
 sys.stdout.flush()
-print(json.dumps({"rc": rc, "mods": sorted({m.split('.')[0] for m in sys.modules})}),
-      file=sys.stderr)
+print(json.dumps({"rc": rc, "mods": sorted(sys.modules)}), file=sys.stderr)
 """
 
 
-def modules_after(*argv, cwd=None):
+def modules_after(*argv, cwd=None, full=False):
+    """(exit status, top-level names of the modules imported); ``full``: dotted names."""
     env = dict(os.environ, PYTHONPATH=SRC)
     r = subprocess.run([sys.executable, "-c", PROBE, *map(str, argv)], capture_output=True,
                        text=True, env=env, timeout=300, cwd=cwd)
     rec = json.loads(r.stderr.strip().splitlines()[-1])
-    return rec["rc"], set(rec["mods"])
+    mods = set(rec["mods"])
+    return rec["rc"], mods if full else {m.split(".")[0] for m in mods}
+
+
+def test_jump_imports_no_scipy_optimize():
+    # scipy.optimize (with scipy.linalg and scipy.sparse under it) cost more CPU than the
+    # whole jump: lift-off and the margin use lamsa.core._brent (issue 20)
+    rc, mods = modules_after("jump", "--beta", "10", "--tau", "0.01", "--damping", "0.1",
+                             "--json", full=True)
+    assert rc == 0
+    assert not {"scipy.optimize", "scipy.linalg", "scipy.sparse"} & mods
+
+
+def test_phase_netcdf_imports_no_xarray(tmp_path):
+    # a phase grid written to .nc needs numba (the column solver) and netCDF4 only: no
+    # xarray, and so none of the dask/pint/distributed that xarray imports while it
+    # builds and writes a Dataset (issue 20)
+    rc, mods = modules_after("phase", "--beta", "1,10", "--tau", "0.01,0.1", "--damping",
+                             "0.1", "-o", "x.nc", cwd=tmp_path)
+    assert rc == 0 and (tmp_path / "x.nc").is_file()
+    bad = (set(HEAVY) - {"numba", "netCDF4"}) & mods
+    assert not bad, sorted(bad)
 
 
 @pytest.mark.parametrize("argv,allowed", [

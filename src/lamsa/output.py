@@ -28,7 +28,8 @@ from pathlib import Path
 from typing import Callable
 
 __all__ = ["OutputError", "check_output_path", "atomic_write", "STORE_MARKER", "is_lamsa_dir",
-           "check_output_dir", "new_output_dir", "replace_dir", "remove_lamsa_dir", "mark_dir"]
+           "check_output_dir", "new_output_dir", "replace_dir", "remove_lamsa_dir", "mark_dir",
+           "write_netcdf"]
 
 #: name of the ownership marker file inside every directory lamsa writes (zarr stores)
 STORE_MARKER = ".lamsa-store"
@@ -126,6 +127,64 @@ def atomic_write(path, write: Callable[[Path], None], *, overwrite: bool) -> Pat
         if tmp.exists():
             tmp.unlink()
     return p
+
+
+# ---------------------------------------------------------------- netCDF without xarray
+
+def write_netcdf(path, variables, attrs: dict) -> None:
+    """Write a netCDF-4 file of plain numpy arrays, encoded as ``xarray.Dataset.to_netcdf``
+    encodes them (beyond the paper; issue 20: xarray, and the dask, pint and
+    dask.distributed it imports while writing, cost ~3 s of CPU, more than a phase slice).
+
+    ``variables`` is a list of (name, dims, array, attrs) in file order (data variables,
+    then coordinates, as in a Dataset).  The encoding is xarray's CF default for the
+    dtypes a sweep holds: bool -> int8 with the attribute ``dtype = "bool"``; floats with
+    ``_FillValue = NaN``; integers without a fill value; contiguous, uncompressed.
+    ``tests/test_output_netcdf.py`` checks that the file equals the one xarray writes.
+    Call it through :func:`atomic_write`.  Attribute values: str, int, float.
+    """
+    import netCDF4
+    import numpy as np
+
+    def check_attrs(where, a):
+        for k, v in a.items():
+            if isinstance(v, bool) or not isinstance(v, (str, int, float, np.integer,
+                                                           np.floating)):
+                raise TypeError(f"write_netcdf: attribute {k!r} of {where}: "
+                                f"{type(v).__name__} is not supported")
+
+    check_attrs("the file", attrs)
+    sizes: dict = {}
+    for name, dims, arr, vattrs in variables:
+        check_attrs(name, vattrs)
+        if arr.dtype.kind not in "biuf":
+            raise TypeError(f"write_netcdf: {name}: dtype {arr.dtype} is not supported")
+        for d, n in zip(dims, arr.shape, strict=True):
+            if sizes.setdefault(d, n) != n:
+                raise ValueError(f"write_netcdf: dimension {d!r} has sizes {sizes[d]} and {n}")
+    nc = netCDF4.Dataset(str(path), mode="w", clobber=True, format="NETCDF4")
+    try:
+        for d, n in sizes.items():
+            nc.createDimension(d, n)
+        for k, v in attrs.items():
+            nc.setncattr(k, v)
+        for name, dims, arr, vattrs in variables:
+            vattrs = dict(vattrs)
+            fill = None
+            if arr.dtype.kind == "b":
+                arr = arr.astype(np.int8)
+                vattrs["dtype"] = "bool"
+            elif arr.dtype.kind == "f":
+                fill = np.nan
+            # the arguments xarray's netCDF4 backend passes (xarray.backends.netCDF4_)
+            var = nc.createVariable(name, arr.dtype, tuple(dims), zlib=False, complevel=4,
+                                    shuffle=True, fletcher32=False, contiguous=False,
+                                    chunksizes=None, endian="native", fill_value=fill)
+            var.setncatts(vattrs)
+            var.set_auto_maskandscale(False)
+            var[...] = arr
+    finally:
+        nc.close()
 
 
 # ---------------------------------------------------------------- directories (zarr stores)

@@ -23,7 +23,6 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
-import xarray as xr
 
 from lamsa.core.shell.jump import DEFAULT_RTOL
 from lamsa.core.shell.sweep_kernels import solve_column
@@ -37,7 +36,7 @@ from lamsa.store import (
     fault,
 )
 
-__all__ = ["sweep", "phase_diagram", "sweep_nonlinear", "solve_chunk", "open_sweep", "boundary",
+__all__ = ["sweep", "sweep_arrays", "SweepArrays", "phase_diagram", "sweep_nonlinear", "solve_chunk", "open_sweep", "boundary",
            "SweepError", "DEFAULT_TIMEOUT", "efficiency_curve_columns"]
 
 #: seconds any wait on dask.distributed may last before the sweep gives up (SweepError)
@@ -49,6 +48,61 @@ VARIABLES = ("jumped", "t_jump", "t_jump_over_T1", "efficiency_percent", "margin
 
 class SweepError(ValueError):
     """A user-facing problem with a sweep (bad output path, unreachable scheduler...)."""
+
+
+class _LazyModule:
+    """``xr.X`` imports xarray on first use: a phase sweep written to netCDF never needs
+    it (xarray and what its duck-array checks pull in, dask and pint, cost ~2 s of CPU:
+    issue 20, cold start)."""
+
+    def __init__(self, name: str):
+        self._name = name
+
+    def __getattr__(self, attr):
+        import importlib
+
+        return getattr(importlib.import_module(self._name), attr)
+
+
+xr = _LazyModule("xarray")
+
+
+class SweepArrays:
+    """A phase sweep as plain numpy arrays, the same content as the Dataset :func:`sweep`
+    returns (beyond the paper; the CLI reads it without importing xarray).
+
+    ``data`` maps each variable to (dims, array), in the Dataset's order; ``coords``
+    holds damping, beta, tau; ``var_attrs`` the variables' attributes; ``attrs`` the
+    Dataset's.  :meth:`to_dataset` wraps the same arrays (no copy) in an xarray.Dataset,
+    :meth:`to_netcdf` writes the file ``Dataset.to_netcdf`` would write.
+    """
+
+    def __init__(self, data: dict, coords: dict, var_attrs: dict, attrs: dict):
+        self.data, self.coords, self.var_attrs, self.attrs = data, coords, var_attrs, attrs
+        self._ds = None
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.coords[name] if name in self.coords else self.data[name][1]
+
+    def to_dataset(self) -> xr.Dataset:
+        """The xarray.Dataset over the same arrays (built once; later changes show in both)."""
+        if self._ds is None:
+            ds = xr.Dataset(self.data, coords=self.coords, attrs=self.attrs)
+            for k, v in self.var_attrs.items():
+                ds[k].attrs.update(v)
+            self._ds = ds
+            # from now on both views share the arrays (numpy data is wrapped, not copied)
+            self.data = {k: (dims, ds[k].values) for k, (dims, _) in self.data.items()}
+        return self._ds
+
+    def to_netcdf(self, path) -> None:
+        """Write ``path`` as ``to_dataset().to_netcdf(path)`` does, without xarray."""
+        from lamsa.output import write_netcdf
+
+        variables = [(k, dims, arr, self.var_attrs.get(k, {}))
+                     for k, (dims, arr) in self.data.items()]
+        variables += [(k, (k,), arr, {}) for k, arr in self.coords.items()]
+        write_netcdf(path, variables, self.attrs)
 
 
 def _version() -> str:
@@ -119,7 +173,7 @@ def _thread_pool(threads: int):
     return pool
 
 
-def _skeleton(beta, tau, damping, attrs, tau_block: int) -> xr.Dataset:
+def _skeleton(beta, tau, damping, attrs, tau_block: int) -> SweepArrays:
     shape = (damping.size, beta.size, tau.size)
     dims = ("damping", "beta", "tau")
     data = {
@@ -136,7 +190,6 @@ def _skeleton(beta, tau, damping, attrs, tau_block: int) -> xr.Dataset:
         "block_checksum": (("damping", "block"),
                            np.zeros((damping.size, math.ceil(tau.size / tau_block)), np.uint64)),
     }
-    ds = xr.Dataset(data, coords={"damping": damping, "beta": beta, "tau": tau}, attrs=attrs)
     desc = {
         "jumped": "R(T) reaches 0 (SI eq:R)",
         "t_jump": "lift-off time T_jump [-], NaN where the shell does not jump",
@@ -151,9 +204,8 @@ def _skeleton(beta, tau, damping, attrs, tau_block: int) -> xr.Dataset:
         "block_checksum": "64-bit BLAKE2b digest of block (H index, tau // tau_block) "
                           "(lamsa.store.block_checksum; 0: not written)",
     }
-    for k, v in desc.items():
-        ds[k].attrs["description"] = v
-    return ds
+    return SweepArrays(data, {"damping": damping, "beta": beta, "tau": tau},
+                       {k: {"description": v} for k, v in desc.items()}, attrs)
 
 
 def _short(exc: BaseException) -> str:
@@ -559,6 +611,9 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
           on_message: Callable[[str], None] | None = None) -> xr.Dataset:
     """Phase diagram over the grid beta x tau x damping (beyond the paper; SI "Phase diagram").
 
+    (:func:`sweep_arrays` takes the same arguments and returns the same content as plain
+    numpy arrays, without importing xarray where the output is netCDF or none.)
+
     Parameters
     ----------
     beta, tau, damping : array_like
@@ -599,6 +654,25 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
         Dimensions (damping, beta, tau); variables jumped, t_jump (NaN where no jump),
         t_jump_over_T1, efficiency_percent, margin, t_jump_error, certified, fallback,
         n_modes, chunk_done and block_checksum (damping, block).
+    """
+    return sweep_arrays(
+        beta, tau, damping, sign=sign, modes=modes, rtol=rtol, t_rtol=t_rtol,
+        scheduler=scheduler, client=client, output=output, overwrite=overwrite, resume=resume,
+        tau_block=tau_block, progress=progress, max_chunks=max_chunks, threads=threads,
+        timeout=timeout, dashboard=dashboard, on_message=on_message).to_dataset()
+
+
+def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
+                 rtol: float = DEFAULT_RTOL, t_rtol: float = 1e-6, scheduler=None, client=None,
+                 output=None, overwrite: bool = False, resume: bool = False,
+                 tau_block: int | None = None, progress: bool | None = None,
+                 max_chunks: int | None = None, threads: int | None = None,
+                 timeout: float = DEFAULT_TIMEOUT, dashboard: str | None = None,
+                 on_message: Callable[[str], None] | None = None) -> SweepArrays:
+    """:func:`sweep` as plain numpy arrays (:class:`SweepArrays`; beyond the paper).
+
+    The same arguments, computation and output file as :func:`sweep`; xarray is imported
+    only for a zarr output.  ``.to_dataset()`` gives what :func:`sweep` returns.
     """
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
     tau = np.atleast_1d(np.asarray(tau, dtype=float))
@@ -646,11 +720,13 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
         "axes_checksum": axes_checksum(beta, tau, damping, tau_block),
         "complete": 0,
     }
-    ds = _skeleton(beta, tau, damping, attrs, tau_block)
+    grid = _skeleton(beta, tau, damping, attrs, tau_block)
     all_blocks = blocks(damping.size, tau.size, tau_block)
     group = store_at = None
     if kind == "zarr":
         import zarr
+
+        ds = grid.to_dataset()  # the zarr layer works on the Dataset (same arrays)
 
         if resume and path.exists():
             group = _open_for_resume(path, ds, tau_block, say)
@@ -660,8 +736,9 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
             store_at = _create_store(path, ds, tau_block, move=not replace)
             group = zarr.open_group(str(store_at), mode="r+")
     arrays = _store_arrays(group, path) if group is not None else None
+    values = {k: arr for k, (_, arr) in grid.data.items()}
     todo = [(h, a, b) for h, a, b in all_blocks
-            if not bool(ds["chunk_done"].values[h, a:b].all())]
+            if not bool(values["chunk_done"][h, a:b].all())]
     if max_chunks is not None:
         todo = todo[:max_chunks]
     if threads is None:
@@ -675,15 +752,17 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
         checksum = block_checksum(res, h, a, b, float(damping[h]), beta, tau[a:b])
         for v in BLOCK_VARIABLES:
             if v == "n_modes":
-                ds[v].values[h, a:b] = res[v]
+                values[v][h, a:b] = res[v]
             else:
-                ds[v].values[h, :, a:b] = res[v]
-        ds["block_checksum"].values[h, k] = checksum
-        ds["chunk_done"].values[h, a:b] = True
+                values[v][h, :, a:b] = res[v]
+        values["block_checksum"][h, k] = checksum
+        values["chunk_done"][h, a:b] = True
         if arrays is not None:
             _write_block(arrays, h, k, a, b, res, checksum)
-    complete = bool(ds["chunk_done"].values.all())
-    ds.attrs["complete"] = int(complete)
+    complete = bool(values["chunk_done"].all())
+    grid.attrs["complete"] = int(complete)
+    if grid._ds is not None:
+        grid._ds.attrs["complete"] = int(complete)
     if group is not None and complete:
         group.attrs["complete"] = 1  # zarr rewrites zarr.json atomically
         if store_at != path:  # --overwrite: the complete new store replaces the old one
@@ -694,8 +773,8 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
     if kind == "netcdf":
         from lamsa.output import atomic_write
 
-        atomic_write(path, lambda tmp: ds.to_netcdf(tmp), overwrite=overwrite)
-    return ds
+        atomic_write(path, grid.to_netcdf, overwrite=overwrite)
+    return grid
 
 
 #: the phase-diagram sweep under its result name

@@ -179,19 +179,21 @@ def run(args) -> int:
     _require_backends(args)
     import sys
 
-    from lamsa.sweep import silence_dask_logs, sweep
+    from lamsa.sweep import silence_dask_logs, sweep_arrays
 
     if args.scheduler is not None:
         silence_dask_logs()  # lamsa reports every dask failure in one line
-    ds = sweep(beta, tau, damping, modes=modes, rtol=args.rtol, scheduler=args.scheduler,
-               output=Path(args.output), overwrite=args.overwrite, resume=args.resume,
-               progress=progress_enabled(args), tau_block=args.tau_block,
-               timeout=args.dask_timeout, dashboard=args.dashboard,
-               on_message=lambda msg: print(f"lamsa phase: {msg}", file=sys.stderr))
-    n = int(ds["jumped"].size)
-    print(f"{args.output}: {n} points, {int(ds['jumped'].sum())} jump, "
-          f"{int((~ds['certified']).sum())} not certified, "
-          f"{int(ds['fallback'].sum())} re-solved point by point")
+    # plain arrays: a netCDF output is written without importing xarray (issue 20)
+    grid = sweep_arrays(beta, tau, damping, modes=modes, rtol=args.rtol,
+                        scheduler=args.scheduler, output=Path(args.output),
+                        overwrite=args.overwrite, resume=args.resume,
+                        progress=progress_enabled(args), tau_block=args.tau_block,
+                        timeout=args.dask_timeout, dashboard=args.dashboard,
+                        on_message=lambda msg: print(f"lamsa phase: {msg}", file=sys.stderr))
+    n = int(grid["jumped"].size)
+    print(f"{args.output}: {n} points, {int(grid['jumped'].sum())} jump, "
+          f"{int((~grid['certified']).sum())} not certified, "
+          f"{int(grid['fallback'].sum())} re-solved point by point")
     if args.plot:
         import matplotlib
 
@@ -200,7 +202,7 @@ def run(args) -> int:
 
         from ._common import save_figure
 
-        fig, _ = plot_phase_slices(ds)
+        fig, _ = plot_phase_slices(grid.to_dataset())
         save_figure(fig, args.plot, overwrite=args.overwrite)
         print(f"figure: {args.plot}")
     return 0

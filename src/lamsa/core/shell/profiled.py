@@ -476,6 +476,8 @@ class _ModalConstants:
 
 @lru_cache(maxsize=64)
 def _modal_constants(disc: _Discretisation, H: float) -> _ModalConstants:
+    import scipy.linalg as sla
+
     mu, V, Vinv, Om = _damped_modes(disc, H)
     Psi = disc.Psi
     w = sla.cho_solve(sla.cho_factor(disc.K), 0.5 * disc.centre)  # = ProfiledStatics.q_latch
