@@ -19,6 +19,8 @@ def register(sub) -> None:
     p.add_argument("--only", default=None, type=text(10_000),
                    help="comma-separated figure names to make")
     p.add_argument("--list", action="store_true", help="list the registered figures and exit")
+    # the progress display (which figure, how many left, elapsed) is on stderr, off with
+    # --quiet or when stderr is not a terminal; each figure's time goes to DIR/timings.json
     p.set_defaults(func=run, _validate=validate, _own_progress=True)
 
 
@@ -40,7 +42,7 @@ def validate(args) -> None:
 
 
 def run(args) -> int:
-    from lamsa.figures import registry
+    from lamsa.figures import registry, run_cache
 
     figs = registry()
     if args.list:
@@ -57,22 +59,34 @@ def run(args) -> int:
     # DIR one by one (os.replace: atomic), so DIR never holds a half-written figure
     work = Path(tempfile.mkdtemp(prefix=".lamsa-reproduce-", dir=out))
     written = []
+    timings = {}
+    start_wall, start_cpu = time.perf_counter(), time.process_time()
     bar = Progress(len(names), "figures", progress_enabled(args))
     try:
-        for k, name in enumerate(names):
-            fig = figs[name]
-            bar.describe(f"figure {k + 1}/{len(names)}: {name}")
-            t0 = time.perf_counter()
-            for path in fig.make(work, bool(args.quick)):
-                dest = out / Path(path).relative_to(work)
-                dest.parent.mkdir(parents=True, exist_ok=True)
-                if dest.exists() and not args.overwrite:
-                    raise UserError(f"{dest}: exists; pass --overwrite to replace it")
-                os.replace(path, dest)
-                written.append(dest)
-            bar.advance()
-            if not getattr(args, "quiet", False):
-                bar.log(f"  {name:32s} {time.perf_counter() - t0:6.1f} s  {fig.paper_ref}")
+        # results that several figures share are computed once in this run
+        # (lamsa.figures.shared); the cache ends with the run
+        with run_cache():
+            for k, name in enumerate(names):
+                fig = figs[name]
+                bar.describe(f"figure {k + 1}/{len(names)}: {name} "
+                             f"({len(names) - k - 1} left after it)")
+                t0, c0 = time.perf_counter(), time.process_time()
+                for path in fig.make(work, bool(args.quick)):
+                    dest = out / Path(path).relative_to(work)
+                    dest.parent.mkdir(parents=True, exist_ok=True)
+                    if dest.exists() and not args.overwrite:
+                        raise UserError(f"{dest}: exists; pass --overwrite to replace it")
+                    os.replace(path, dest)
+                    written.append(dest)
+                wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+                timings[name] = {"wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
+                                 "paper_ref": fig.paper_ref}
+                bar.advance()
+                if not getattr(args, "quiet", False):
+                    bar.log(f"  {name:32s} {wall:6.1f} s  {fig.paper_ref}")
+        written.append(_write_timings(out, timings, bool(args.quick),
+                                      time.perf_counter() - start_wall,
+                                      time.process_time() - start_cpu))
     finally:
         bar.close()
         shutil.rmtree(work, ignore_errors=True)
@@ -87,3 +101,27 @@ def run(args) -> int:
     for path in written:
         print(path)
     return 0
+
+
+def _write_timings(out: Path, timings: dict, quick: bool, wall: float, cpu: float) -> Path:
+    """DIR/timings.json: each figure's wall and CPU seconds (CPU of this process: the
+    threads of the phase sweeps add up), the totals and the machine's load."""
+    import json
+    import platform
+
+    from lamsa.output import atomic_write
+
+    rec = {
+        "figures": timings,
+        "total_wall_s": round(wall, 3),
+        "total_cpu_s": round(cpu, 3),
+        "quick": quick,
+        "cpu_count": os.cpu_count(),
+        "load_average_1min_at_end": round(os.getloadavg()[0], 2),
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+    }
+    path = out / "timings.json"
+    atomic_write(path, lambda tmp: tmp.write_text(json.dumps(rec, indent=2) + "\n"),
+                 overwrite=True)
+    return path

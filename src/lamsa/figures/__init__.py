@@ -8,13 +8,16 @@ coarse setting used by ``make demo`` and the tests.
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import importlib
 import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-__all__ = ["Figure", "register", "registry", "show_files", "FIGURE_MODULES"]
+__all__ = ["Figure", "register", "registry", "show_files", "FIGURE_MODULES", "run_cache",
+           "shared"]
 
 # Modules that register figures; missing ones are skipped so issues land independently.
 FIGURE_MODULES = (
@@ -93,3 +96,52 @@ def show_files(paths) -> list:
         ax.set_axis_off()
         shown.append((fig, ax))
     return shown
+
+
+# ------------------------------------------------------------ results shared between figures
+
+_RUN_CACHE: dict | None = None
+
+
+@contextlib.contextmanager
+def run_cache():
+    """Within this block :func:`shared` computes each distinct call once (``lamsa
+    reproduce`` wraps its whole run in it); the results are dropped at the end."""
+    global _RUN_CACHE
+    outer = _RUN_CACHE
+    _RUN_CACHE = {} if outer is None else outer
+    try:
+        yield _RUN_CACHE
+    finally:
+        _RUN_CACHE = outer
+
+
+def _key(x):
+    """A hashable key of an argument: numbers, strings, None, tuples/lists/dicts of them and
+    numpy arrays (by dtype, shape and a BLAKE2b digest of the bytes)."""
+    import numpy as np
+
+    if isinstance(x, np.ndarray):
+        return ("ndarray", x.dtype.str, x.shape,
+                hashlib.blake2b(np.ascontiguousarray(x).tobytes(), digest_size=16).hexdigest())
+    if isinstance(x, (list, tuple)):
+        return (type(x).__name__, tuple(_key(v) for v in x))
+    if isinstance(x, dict):
+        return ("dict", tuple(sorted((k, _key(v)) for k, v in x.items())))
+    if isinstance(x, np.generic):
+        return ("np", x.dtype.str, x.item())
+    if x is None or isinstance(x, (bool, int, float, str)):
+        return (type(x).__name__, x)
+    raise TypeError(f"shared(): cannot key an argument of type {type(x).__name__}")
+
+
+def shared(func, *args, **kwargs):
+    """``func(*args, **kwargs)``, computed once per distinct call inside :func:`run_cache`
+    (outside it, simply called).  For pure computations that several figures use; the
+    result is shared, so the callers must not modify it."""
+    if _RUN_CACHE is None:
+        return func(*args, **kwargs)
+    key = (func.__module__, func.__qualname__, _key(args), _key(kwargs))
+    if key not in _RUN_CACHE:
+        _RUN_CACHE[key] = func(*args, **kwargs)
+    return _RUN_CACHE[key]
