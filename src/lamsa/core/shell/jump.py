@@ -258,8 +258,8 @@ def _q0_lower_bound(series: ModalSeries) -> float:
     LQ = abs(F0) * series.Q0_lipschitz()
     n = 2000
     while True:
-        T = np.linspace(0.0, P, n + 1)
-        vmin = float(np.min(-F0 * series.Q0(T)))
+        # samples at T = linspace(0, P, n + 1), by one FFT (ModalSeries.Q0_period_samples)
+        vmin = float(np.min(-F0 * series.Q0_period_samples(n)))
         slack = 0.5 * LQ * (P / n)
         gap = vmin + R_inf
         if gap <= 0 or slack <= 0.25 * gap or n >= 4_000_000:

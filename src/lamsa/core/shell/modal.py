@@ -526,6 +526,27 @@ class ModalSeries:
 
         return self._chunked(T, f)
 
+    def Q0_period_samples(self, n_samples: int) -> np.ndarray:
+        """Q0 at T_j = j P/n, j = 0..n (P = 2/pi, both ends of one period), by one FFT.
+
+        Beyond the paper (numerics): Om_n T_j = (n pi)^2 (2/pi) j/n_s = 2 pi n^2 j/n_s, so
+        Q0(T_j) = Re sum_k A_k exp(2 pi i k j/n_s) with A_k = sum over n^2 = k (mod n_s) of
+        c_n (a_n - i b_n/Om_n): an inverse DFT, O(n_s log n_s) instead of n_s x modes
+        cos/sin evaluations, and the phases are reduced modulo 2 pi exactly (in integers),
+        where cos(Om_n T) of the direct sum carries a rounding of eps Om_n T in its phase.
+        ``tests/test_q0_fft.py`` checks it against :meth:`Q0`.
+        """
+        n_samples = int(n_samples)
+        if n_samples < 1:
+            raise ValueError(f"n_samples: must be >= 1, got {n_samples}")
+        Om = (self.n * math.pi) ** 2
+        C = self._c * (self._a - 1j * self._b / Om)
+        k = (np.rint(self.n).astype(np.int64) ** 2) % n_samples
+        A = np.zeros(n_samples, complex)
+        np.add.at(A, k, C)
+        q = np.fft.ifft(A).real * n_samples  # ifft has the factor 1/n_s
+        return np.append(q, q[0])
+
     def Q0_lipschitz(self) -> float:
         Om = (self.n * math.pi) ** 2
         return float(np.sum(np.abs(self._c) * (np.abs(self._a) * Om + np.abs(self._b))))
