@@ -70,10 +70,13 @@ def curves_to_dataset(curves, betas, Hs, *, found=None, predicted=None):
 
 
 def _curves(betas, Hs, tau, *, max_evaluations, **kw):
-    from lamsa.core.shell.efficiency import efficiency_curve
+    # the column solver (issue 20): one march per (tau, H) serves every beta; the same
+    # curves as efficiency_curve within the certified bounds (tests/test_efficiency_columns)
+    from lamsa.core.shell.efficiency_columns import efficiency_curves
 
-    return [efficiency_curve(b, h, tau, max_evaluations=max_evaluations, **kw)
-            for h in Hs for b in betas]
+    return [c for h in Hs
+            for c in efficiency_curves(list(betas), h, tau, max_evaluations=max_evaluations,
+                                       **kw)]
 
 
 @register("fig4_efficiency", "main text Fig. 4 (SI 'Efficiency of jumping')")
@@ -119,11 +122,7 @@ def si_pessimal(outdir: Path, quick: bool) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from lamsa.core.shell.efficiency import (
-        efficiency_curve,
-        find_pessimal,
-        predicted_pessimal_taus,
-    )
+    from lamsa.core.shell.efficiency import find_pessimal, predicted_pessimal_taus
     from lamsa.plotting.efficiency import plot_pessimal
 
     H = 0.1
@@ -140,8 +139,11 @@ def si_pessimal(outdir: Path, quick: bool) -> list[Path]:
             tau = tau[(tau >= 0.15) & (tau <= hi)]
             c = efficiency_curve_columns(beta, H, tau, max_evaluations=400, tau_rtol=1e-3)
         else:
-            c = efficiency_curve(beta, H, np.linspace(0.15, hi, 60), max_evaluations=3000,
-                                 tau_rtol=1e-4)
+            # the column solver (issue 20), as in fig4_efficiency
+            from lamsa.core.shell.efficiency_columns import efficiency_curves
+
+            c, = efficiency_curves([beta], H, np.linspace(0.15, hi, 60), max_evaluations=3000,
+                                   tau_rtol=1e-4)
         curves.append(c)
         found.append([m.tau for m in find_pessimal(c)])
         tmax = float(c.tau[c.jumped].max()) if c.jumped.any() else hi
