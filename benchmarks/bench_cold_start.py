@@ -7,8 +7,10 @@ computation in-process (already imported), so the ratios say how much of the who
 is fixed cost.  Goals (issue 20, quiet machine): jump < 0.5 s, a 2 x 2 phase grid < 1 s, the
 512 x 512 slice beta 0.2-30, tau 1e-3-3 (log), H = 0.1 < 2 s.
 
-Usage: ``python benchmarks/bench_cold_start.py [--quick]`` (``--quick`` skips the 512 x 512
-slice).  A loaded machine inflates the wall times: read the CPU column and the ratios.
+Usage: ``python benchmarks/bench_cold_start.py [--quick] [--before SRC]`` (``--quick`` skips
+the 512 x 512 slice; ``--before SRC`` also runs each command with ``PYTHONPATH=SRC``, e.g. a
+checkout of the code before issue 20, and prints the before/after CPU ratio).  A loaded
+machine inflates the wall times: read the CPU column and the ratios.
 """
 
 from __future__ import annotations
@@ -26,10 +28,10 @@ REPEAT = 3
 ENV = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
 
 
-def run_once(argv, cwd):
+def run_once(argv, cwd, env=None):
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    r = subprocess.run([sys.executable, *argv], cwd=cwd, env=ENV, capture_output=True,
+    r = subprocess.run([sys.executable, *argv], cwd=cwd, env=env or ENV, capture_output=True,
                        text=True)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -39,12 +41,12 @@ def run_once(argv, cwd):
     return wall, cpu
 
 
-def best(argv, cwd, clean=()):
+def best(argv, cwd, clean=(), env=None):
     walls, cpus = [], []
     for _ in range(REPEAT):
         for p in clean:
             Path(cwd, p).unlink(missing_ok=True)
-        w, c = run_once(argv, cwd)
+        w, c = run_once(argv, cwd, env)
         walls.append(w)
         cpus.append(c)
     return min(walls), min(cpus)
@@ -83,6 +85,8 @@ def _timed(main, args, clean, old):
 
 def main() -> None:
     quick = "--quick" in sys.argv
+    before = sys.argv[sys.argv.index("--before") + 1] if "--before" in sys.argv else None
+    env_before = dict(os.environ, PYTHONPATH=before) if before else None
     cases = [
         ("jump", ["jump", "--beta", "10", "--tau", "0.01", "--damping", "0.1", "--json"], (),
          0.5),
@@ -108,6 +112,9 @@ def main() -> None:
             ip = in_process(args, d, clean)
             print(f"{label:16s} {w:9.3f} {c:8.3f} {ip:11.3f} {goal:8.1f} {w / np_w:10.2f} "
                   f"{w - ip:14.3f}")
+            if env_before is not None:
+                bw, bc = best(["-m", "lamsa.cli", *args], d, clean, env_before)
+                print(f"{'  before':16s} {bw:9.3f} {bc:8.3f}   CPU before/after: {bc / c:.2f}x")
 
 
 if __name__ == "__main__":
