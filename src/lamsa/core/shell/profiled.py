@@ -41,7 +41,6 @@ from .._validate import check_int, check_nonnegative, check_positive, check_real
 from ..liftoff import first_zero
 from . import jump as _jump
 from .modal import ShellParameters
-from .numerical import half_strip_basis
 
 # scipy.linalg and scipy.special are imported inside the functions that use them: a
 # uniform strip (every `lamsa jump` without a profile) never needs them (issue 20)
@@ -278,8 +277,15 @@ class ProfiledParameters(ShellParameters):
 
 
 # --------------------------------------------------------- Galerkin discretisation
-#: the half-strip Legendre basis, shared with the uniform Galerkin solver (one construction)
-_half_basis = half_strip_basis
+def __getattr__(name):
+    # ``_half_basis``: the half-strip Legendre basis, shared with the uniform Galerkin
+    # solver (one construction); looked up on use because lamsa.core.shell.numerical
+    # imports scipy.optimize and scipy.special, which a uniform strip never needs (issue 20)
+    if name == "_half_basis":
+        from .numerical import half_strip_basis
+
+        return half_strip_basis
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -311,8 +317,10 @@ def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
     import scipy.linalg as sla
     from scipy.special import roots_legendre
 
+    from .numerical import half_strip_basis
+
     N = n_grid
-    C = _half_basis(N)
+    C = half_strip_basis(N)
     K_max = max(len(profile.thickness), len(profile.curvature), 1)
     # t^3 c phi_i'' phi_j'' is a polynomial of degree 2N - 4 times an entire function whose
     # Chebyshev content on [0, 1/2] ends near degree ~ 3 pi K_max: 2 N + 8 K_max + 40 Gauss
