@@ -149,3 +149,23 @@ def test_map_on_dask_equals_in_process():
     np.testing.assert_array_equal(local["efficiency_percent"].values,
                                   dist["efficiency_percent"].values)
     np.testing.assert_array_equal(local["row_checksum"].values, dist["row_checksum"].values)
+
+
+@pytest.mark.parametrize("tau,H,flight", [(0.05, 0.3, True), (3.0, 1.0, False)])
+def test_runs_in_pieces_equal_one_long_run(monkeypatch, tau, H, flight):
+    """The contact phase and the flight run in pieces of growing length (the protocol and
+    the series are not allocated for all of t_max): the same answer as one piece."""
+    from lamsa.core import rod
+
+    monkeypatch.setattr(rod, "_FIRST_PIECE", 10**9)
+    one = nonlinear_jump(0.5, 0.5 if tau > 1 else BETA, tau, H, n_segments=16, flight=flight)
+    monkeypatch.setattr(rod, "_FIRST_PIECE", 7)  # many pieces, boundaries everywhere
+    many = nonlinear_jump(0.5, 0.5 if tau > 1 else BETA, tau, H, n_segments=16, flight=flight)
+    # exact: the pieces carry the state, multipliers and protocol values over unchanged
+    for a, b in ((one.t_jump, many.t_jump), (one.efficiency_percent, many.efficiency_percent),
+                 (one.jump_height, many.jump_height), (one.status, many.status)):
+        assert a == b or (a != a and b != b)
+    np.testing.assert_array_equal(one.series[:, [0, 1, 2, 3, 9]], many.series[:, [0, 1, 2, 3, 9]])
+    # the ledger's running sums are added piece by piece: rounding only (1e-12 of E0)
+    np.testing.assert_allclose(one.series[:, 4:9], many.series[:, 4:9], rtol=0,
+                               atol=1e-12 * one.stored_energy)

@@ -463,6 +463,40 @@ def _run(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch, ic, contact, n_m
                         n_max, stop, mu0, mun, _NEWTON_TOL, frame_every, ledger)
 
 
+#: steps of the first piece of a run (then doubling): the protocol values and the series
+#: are allocated piece by piece, not for all of t_max (5 + 20 tau, ~20-50x the contact phase)
+_FIRST_PIECE = 4096
+
+
+def _run_pieces(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals_of, latch, ic, contact, n_max,
+                stop, ledger):
+    """:func:`_run` without frames, in pieces of growing length: ``fvals_of(a, b)`` gives the
+    protocol at steps a..b.  The motion, reactions, V_com and the step of the event are
+    those of one long run bit for bit (the state, the multipliers of the last step and the
+    protocol values carry over; the kernel's ``step0``); only the ledger's running sums
+    (columns 7, 8) are added piecewise (rounding-level differences)."""
+    done, size, parts = 0, _FIRST_PIECE, []
+    mu0 = mun = np.nan
+    e_off = w_off = 0.0
+    while True:
+        k = min(size, n_max - done)
+        fv = fvals_of(done, done + k)
+        nd, ev, ser, _, mu0, mun = _k.integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fv,
+                                                latch, ic, contact, k, stop, mu0, mun,
+                                                _NEWTON_TOL, 0, ledger, done)
+        if ledger and (e_off or w_off):
+            ser[:, 7] += e_off
+            ser[:, 8] += w_off
+        if ev != 0 or done + nd >= n_max:
+            parts.append(ser[: nd + 1])
+            series = parts[0] if len(parts) == 1 else np.concatenate(parts)
+            return done + nd, ev, series
+        parts.append(ser[:nd])  # row nd is the next piece's first row (with its reaction)
+        e_off, w_off = float(ser[nd, 7]), float(ser[nd, 8])
+        done += nd
+        size *= 2
+
+
 def _shared_state(latched, K, beta, n, thickness, curvature):
     """The latched state handed in (``latched=``) for this run, checked to be the one
     :func:`latched_state` would compute here; None if none was handed in."""
@@ -601,17 +635,27 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
         dt = check_positive("dt", dt)
     t_max = 5.0 + 20.0 * tau if t_max is None else check_positive("t_max", t_max)
     n_max = int(math.ceil(t_max / dt))
-    tgrid = dt * np.arange(n_max + 1)
-    fvals = np.asarray(prot.value(tgrid), dtype=float)
-    if fvals.shape != tgrid.shape or not np.all(np.isfinite(fvals)):
-        raise ValueError("protocol.value(T) must return finite values of the shape of T")
+
+    def fvals_of(a, b):
+        tg = dt * np.arange(a, b + 1)  # the same floats as (dt * arange(n_max + 1))[a:b + 1]
+        fv = np.asarray(prot.value(tg), dtype=float)
+        if fv.shape != tg.shape or not np.all(np.isfinite(fv)):
+            raise ValueError("protocol.value(T) must return finite values of the shape of T")
+        return fv
+
     x, z = st.x.copy(), st.z.copy()
     vx = np.zeros(n + 1)
     vz = np.zeros(n + 1)
-    n_done, event, ser, frames, _, _ = _run(x, z, vx, vz, m, ds, kap_arr, B_arr, g, H_arr, dt,
-                                            fvals,
-                                            st.latch_force, ic, True, n_max, 0, np.nan, np.nan,
-                                            frame_every, ledger)
+    if frame_every:
+        n_done, event, ser, frames, _, _ = _run(x, z, vx, vz, m, ds, kap_arr, B_arr, g, H_arr,
+                                                dt, fvals_of(0, n_max), st.latch_force, ic,
+                                                True, n_max, 0, np.nan, np.nan, frame_every,
+                                                ledger)
+    else:
+        n_done, event, ser = _run_pieces(x, z, vx, vz, m, ds, kap_arr, B_arr, g, H_arr, dt,
+                                         fvals_of, st.latch_force, ic, True, n_max, 0, ledger)
+        frames = np.empty((0, 2, n + 1))
+    tgrid = dt * np.arange(n_done + 1)
     E0 = st.stored_energy
     nan = float("nan")
     times_c = tgrid[: n_done + 1]
@@ -668,12 +712,17 @@ def nonlinear_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="
     if flight:
         tf, capped = _flight_time(beta, V, K, dt, t_flight_max)
         nf = int(math.ceil(tf / dt))
-        zeros = np.zeros(nf + 1)
         zc0 = ser_c[n_done, 3]
-        nf_done, fev, ser_f, frames_f, _, _ = _run(x, z, vx, vz, m, ds, kap_arr, B_arr, g,
-                                                   H_arr, dt, zeros,
-                                                   0.0, ic, False, nf, 1, np.nan, np.nan,
-                                                   frame_every, ledger)
+        if frame_every:
+            nf_done, fev, ser_f, frames_f, _, _ = _run(x, z, vx, vz, m, ds, kap_arr, B_arr, g,
+                                                       H_arr, dt, np.zeros(nf + 1),
+                                                       0.0, ic, False, nf, 1, np.nan, np.nan,
+                                                       frame_every, ledger)
+        else:
+            nf_done, fev, ser_f = _run_pieces(x, z, vx, vz, m, ds, kap_arr, B_arr, g, H_arr,
+                                              dt, lambda a, b: np.zeros(b - a + 1), 0.0, ic,
+                                              False, nf, 1, ledger)
+            frames_f = np.empty((0, 2, n + 1))
         ser_f = ser_f[: nf_done + 1].copy()
         ser_f[0, 0:2] = ser_c[n_done, 0:2]  # the first negative reaction sample
         # continue the ledger: offsets of dissipation and latch work from the contact phase

@@ -171,7 +171,7 @@ def _drag_power(vx, vz, m, tx, tz, H):
 
 @njit(cache=True, nogil=True)
 def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contact,
-              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every, ledger=True):
+              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every, ledger=True, step0=0):
     """Advance the rod with RATTLE until a stop event or ``n_max`` steps.
 
     Parameters
@@ -206,6 +206,10 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         Compute the energy ledger (series columns 4-8: E_bend, E_grav, E_kin, E_diss,
         W_latch); False leaves them NaN and skips that work (~10-20 % of a step; the
         motion, reactions, V_com and z_com are bit-identical either way).
+    step0 : int
+        Index of the first step in a run continued in pieces (the state, ``fvals`` and
+        ``mu0_prev``/``mun_prev`` those of step ``step0``): the stop events are tested from
+        global step 1 on, so pieces reproduce one long run exactly.
 
     Returns
     -------
@@ -293,7 +297,7 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
                 frames[n_frame, 0, j] = x[j]
                 frames[n_frame, 1, j] = z[j]
             n_frame += 1
-        if stop == 1 and step > 0 and vcom <= 0.0:
+        if stop == 1 and step + step0 > 0 and vcom <= 0.0:
             event = 1
             break
         if step >= n_max:
@@ -380,7 +384,7 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
                 rn = -0.5 * (lam[n + 1] + mun)
             series[step, 0] = r0
             series[step, 1] = rn
-            if stop == 0 and step > 0 and min(r0, rn) < 0.0:
+            if stop == 0 and step + step0 > 0 and min(r0, rn) < 0.0:
                 event = 1
                 break
         # ---- accept positions, half-step velocities
