@@ -86,11 +86,17 @@ def test_zarr_rows_resume_and_damage(tmp_path):
 
     g = zarr.open_group(str(out), mode="r+")
     g["t_jump"][1, 0] = 123.0  # damage a stored row
+    from lamsa.store import verify
+
+    rep = verify(out)
+    assert [b.status for b in rep.blocks] == ["complete", "damaged", "complete"]
+    assert "row K=1" in rep.blocks[1].describe()
     msgs = []
     again = nonlinear_map(K, tau, resume=True, on_message=msgs.append, **kw)
     assert any("damaged row" in m for m in msgs)
     np.testing.assert_array_equal(again["t_jump"].values, ref["t_jump"].values)
     np.testing.assert_array_equal(open_sweep(out)["t_jump"].values, ref["t_jump"].values)
+    assert verify(out).intact
     with pytest.raises(SweepError, match="n_segments"):
         nonlinear_map(K, tau, resume=True, **{**kw, "n_segments": 32})
 

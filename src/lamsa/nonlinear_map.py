@@ -208,6 +208,76 @@ def _skeleton(K, tau, attrs, lin) -> xr.Dataset:
     return ds
 
 
+class _Bar:
+    """A rich progress bar on stderr (rows done of rows, elapsed); the terminal only."""
+
+    def __init__(self, total: int, label: str):
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
+
+        self._p = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                           TimeElapsedColumn(), console=Console(stderr=True), transient=True)
+        self._p.start()
+        self._task = self._p.add_task(label, total=total)
+
+    def advance(self):
+        self._p.advance(self._task)
+
+    def close(self):
+        self._p.stop()
+
+
+def verify_rows(g, report):
+    """:func:`lamsa.store.verify` for a map store: each K row complete (done-mark, checksum
+    and data agree), damaged or missing; appended to ``report`` (a StoreReport)."""
+    from dataclasses import dataclass
+
+    from lamsa.store import BlockStatus
+
+    @dataclass(frozen=True)
+    class RowStatus(BlockStatus):
+        def describe(self) -> str:
+            text = f"row K={self.damping:g} (curvature index {self.h}), all {self.tau_stop} tau"
+            return f"{text}: {self.reason}" if self.reason else text
+
+    attrs = dict(g.attrs)
+    if attrs.get("map_format") != MAP_FORMAT:
+        report.problems.append(f"map store format {attrs.get('map_format')!r}, this lamsa "
+                               f"reads {MAP_FORMAT}; recompute it with --overwrite")
+        return report
+    try:
+        K = np.asarray(g["curvature"][:], float)
+        tau = np.asarray(g["tau"][:], float)
+        done = np.asarray(g["row_done"][:], bool)
+        sums = np.asarray(g["row_checksum"][:], np.uint64)
+    except Exception as exc:
+        report.problems.append(f"coordinates or done-marks unreadable ({type(exc).__name__})")
+        return report
+    check = dict(attrs, **{k: attrs.get(k) for k in _SETTINGS})
+    if attrs.get("settings_checksum") != _settings_checksum(K, tau, check):
+        report.problems.append("coordinates or settings damaged (they do not match the stored "
+                               "settings_checksum)")
+        return report
+    for k in range(K.size):
+        status, reason = "missing", ""
+        if done[k]:
+            try:
+                row = {n: np.asarray(g[n][k, :]) for n in ROW_VARIABLES}
+                ok = int(sums[k]) != 0 and _row_checksum(row, k, float(K[k]), tau) == int(sums[k])
+                status, reason = ("complete", "") if ok else ("damaged", "checksum mismatch")
+            except Exception as exc:
+                status, reason = "damaged", f"unreadable ({type(exc).__name__})"
+        report.blocks.append(RowStatus(k, 0, int(tau.size), float(K[k]), float(tau[0]),
+                                       float(tau[-1]), status, reason))
+    return report
+
+
 def _open_resume(path: Path, ds: xr.Dataset, say, SweepError):
     import zarr
 
@@ -288,7 +358,6 @@ def nonlinear_map(curvature, tau, *, beta: float, H: float = 0.0,
         SweepError,
         _check_output,
         _check_scheduler,
-        _Progress,
         run_tasks,
     )
 
@@ -376,7 +445,7 @@ def nonlinear_map(curvature, tau, *, beta: float, H: float = 0.0,
         from concurrent.futures import ThreadPoolExecutor, as_completed
 
         threads = int(threads or os.cpu_count() or 1)
-        bar = _Progress(len(tasks), "non-linear map (K rows)") if progress else None
+        bar = _Bar(len(tasks), f"non-linear map, {tau.size} tau per K row") if progress else None
         try:
             with ThreadPoolExecutor(max_workers=max(1, threads),
                                     thread_name_prefix="lamsa-nlmap") as pool:

@@ -272,6 +272,10 @@ def verify(path) -> StoreReport:
         return report
     try:
         g = open_group(p)
+        if "map_format" in g.attrs:  # a non-linear map (lamsa.nonlinear_map): rows, not blocks
+            from lamsa.nonlinear_map import verify_rows
+
+            return verify_rows(g, report)
         axes = read_axes(g, p)
     except StoreError as exc:
         if "no such store" in str(exc) or "not a lamsa store" in str(exc):

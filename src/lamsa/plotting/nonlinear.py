@@ -190,15 +190,19 @@ def plot_linear_validity(ds, markers=(), ax=None, levels=VALIDITY_LEVELS):
     cb = fig.colorbar(mesh, ax=ax, ticks=[0.0, *levels])
     cb.set_label(r"|efficiency error of the linear theory| [%]")
     kmax = float(K.max())
+    edge = 0
     for m in markers:
         k, t, label = float(m["K"]), m.get("tau"), str(m["label"])
         if k > kmax:
-            ax.annotate(f"{label}: K = {k:.3g} (beyond the map) \u2192", xy=(1.0, 0.08),
-                        xycoords="axes fraction", ha="right", va="bottom", fontsize=8)
+            ax.annotate(f"{label}: K = {k:.3g}, beyond the map \u2192", xy=(0.99, 0.97 - 0.06 * edge),
+                        xycoords="axes fraction", ha="right", va="top", fontsize=8,
+                        bbox=dict(boxstyle="round", fc="w", ec="0.5", alpha=0.8))
+            edge += 1
         elif t is None:
             ax.axvline(k, color="k", ls="--", lw=1.2)
-            ax.text(k, tau.max(), f" {label} (K = {k:.3g}; no \u03c4 given)", rotation=90,
-                    ha="right", va="top", fontsize=8)
+            ax.text(k, 0.02, f" {label}: K = {k:.3g} (no \u03c4 given) ", rotation=90,
+                    transform=ax.get_xaxis_transform(), ha="right", va="bottom", fontsize=8,
+                    bbox=dict(boxstyle="round", fc="w", ec="none", alpha=0.7))
         else:
             ax.plot([k], [t], "k*", ms=10)
             ax.annotate(label, (k, t), textcoords="offset points", xytext=(4, 4), fontsize=8)
