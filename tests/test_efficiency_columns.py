@@ -149,6 +149,8 @@ def test_bad_input_names_the_parameter():
         efficiency_curves([-1.0], H_SI, [0.1, 0.2])
     with pytest.raises(ValueError, match="tau"):
         efficiency_curves([1.0], H_SI, [-0.1, 0.2])
+    with pytest.raises(ValueError, match="curvature_sign"):
+        column_points(0.3, H_SI, [1.0], sign=2)
 
 
 def test_compiled_setup_equals_solve_column_on_random_columns():

@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 
 from .. import limits
+from .._validate import check_sign
 from .column_roots import column_roots
 from .efficiency import (
     DEFAULT_TAU_RTOL,
@@ -72,6 +73,7 @@ def column_points(tau: float, H: float, beta, sign: int = -1, modes="converged",
     """
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
     rtol = limits.check_range("rtol", rtol, limits.RTOL_MIN, limits.RTOL_MAX)
+    sign = check_sign("curvature_sign", sign)
     if isinstance(modes, str) and modes == "converged" and _in_range(beta, tau, H):
         fast = column_roots(float(tau), float(H), beta, sign, rtol)
         if fast is not None:  # every beta lifts off, certified, in the first stretch
