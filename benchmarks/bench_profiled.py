@@ -14,15 +14,19 @@ which is what each step of a design run pays.  Best-of-5 times; the machine is n
 
 from __future__ import annotations
 
+import itertools
 import os
 import sys
 import time
+
+from threadpoolctl import threadpool_limits
 
 from lamsa.core.shell.jump import jump
 from lamsa.core.shell.profiled import Profile, profiled_jump
 
 CASES = [(10.0, 0.01, 0.1), (1.0, 0.05, 0.1), (10.0, 0.2, 0.0), (10.0, 0.05, 3.0)]
 PROFILES = [Profile((0.3, -0.1), (0.2,)), Profile((-0.2, 0.1, 0.05, 0.02), ())]
+_FRESH = itertools.count(1)
 
 
 def best_of(func, repeat=5):
@@ -45,11 +49,14 @@ def one_evaluation() -> None:
             profiled_jump(beta, tau, H, -1, prof)  # build and cache the eigenproblems
             t_f, r = best_of(lambda b=beta, t=tau, h=H, p=prof: profiled_jump(
                 b, t, h, -1, p, error_estimate=False))
-            fresh = [Profile(tuple(v * (1 + 1e-3 * (i + 1)) for v in prof.thickness),
-                             prof.curvature) for i in range(5)]
+            # profiles never solved before (not in the caches), as a design run meets them,
+            # with one BLAS thread as lamsa.design runs
+            fresh = [Profile(tuple(v * (1 + 1e-3 * next(_FRESH)) for v in prof.thickness),
+                             prof.curvature) for _ in range(5)]
             it = iter(fresh)
-            t_n, _ = best_of(lambda b=beta, t=tau, h=H, it=it: profiled_jump(
-                b, t, h, -1, next(it), error_estimate=False))
+            with threadpool_limits(limits=1, user_api="blas"):
+                t_n, _ = best_of(lambda b=beta, t=tau, h=H, it=it: profiled_jump(
+                    b, t, h, -1, next(it), error_estimate=False))
             worst = max(worst, t_f)
             label = f"b={prof.thickness}"[:28]
             print(f"{beta:5g} {tau:6g} {H:5g} {label:>28} {t_u * 1e3:11.1f}ms "

@@ -257,3 +257,10 @@ def test_half_strip_basis_is_shared_and_has_its_properties():
     D2 = 16.0 * L.legval(xi, L.legder(C, m=2, axis=1).T)
     G = (D2 * (0.25 * w)) @ D2.T
     assert np.max(np.abs(G - np.eye(N - 1))) < 1e-12  # rounding of the Gram sums
+
+
+def test_profiled_latch_is_the_statics_without_the_eigenproblem():
+    # the designer's constraints use it; it must be the statics' numbers exactly (same code)
+    prof = P.Profile((0.4, -0.2, 0.1), (0.3, 0.0, -0.2))
+    st = P.profiled_statics(2.0, -1, prof, n_grid=48)
+    assert P.profiled_latch(2.0, -1, prof, n_grid=48) == (st.F0, st.E0)

@@ -224,6 +224,11 @@ CONSTRAINT_ALIASES = {"stored_energy": "energy", "min_thickness": "thickness",
 #: basis degree of the profiled linear model in the design runs (the default: the optimum's
 #: constraints are evaluated on exactly the discretisation the search used)
 DESIGN_N_GRID = 96
+#: basis degree of the search for a thickness profile: T_jump to ~3e-5 (docs/profiled.md
+#: section 5), an eigenproblem ~3.4x cheaper than at 96; the constraints (the statics) are
+#: evaluated at DESIGN_N_GRID in the search too (no eigenproblem: profiled_latch), and the
+#: start and the optimum are re-solved at DESIGN_N_GRID with the resolution check
+SEARCH_N_GRID = 64
 #: series tolerance of the search for a uniform thickness (the start and the optimum are
 #: solved at the default, lamsa.core.shell.jump.DEFAULT_RTOL)
 SEARCH_RTOL = 1e-4
@@ -570,14 +575,16 @@ class _Problem:
         return ans
 
     def _statics_answer(self, phys, b, a, g):
-        from lamsa.core.shell.profiled import Profile, curvature_statics, profiled_statics
+        """Latch force, stored energy, mass, thinnest point: always on the final basis
+        (``n_grid``), in the search as at the optimum, so the constraints the search
+        enforced are exactly those of the reported design."""
+        from lamsa.core.shell.profiled import Profile, curvature_statics, profiled_latch
 
         prof = Profile(b, a)
         if prof.uniform_thickness:
             F0, E0 = curvature_statics(g["beta"], self.sign, a)
         else:
-            st = profiled_statics(g["beta"], self.sign, prof, n_grid=self.n_grid)
-            F0, E0 = st.F0, st.E0
+            F0, E0 = profiled_latch(g["beta"], self.sign, prof, n_grid=self.n_grid)
         return prof, {
             "latch_force_N": -F0 * g["force"], "stored_energy_J": E0 * g["energy"],
             "min_thickness_m": phys["thickness"] * prof.min_thickness,
@@ -597,6 +604,7 @@ class _Problem:
         g = self.groups(phys)
         common = {"beta": g["beta"], "tau": g["tau"], "H": g["H"], "K": g["K"]}
         if self.model == "linear":
+            n_grid = self.n_grid if final else min(SEARCH_N_GRID, self.n_grid)
             prof, ans = self._statics_answer(phys, b, a, g)
             bad = self._check(ans, strict=not final)
             if bad:
@@ -607,7 +615,7 @@ class _Problem:
             # the search: the series to rtol 1e-4 (T_jump to ~1e-6, 3-10x faster); the
             # start and the optimum: the default accuracy, with the resolution check
             res = profiled_jump(g["beta"], g["tau"], g["H"], self.sign, prof,
-                                n_grid=None if prof.uniform_thickness else self.n_grid,
+                                n_grid=None if prof.uniform_thickness else n_grid,
                                 error_estimate=final,
                                 rtol=_jump_rtol() if final else SEARCH_RTOL)
             V = res.takeoff_velocity * g["velocity"] if res.jumped else None

@@ -55,6 +55,7 @@ __all__ = [
     "ProfiledRelease",
     "curvature_statics",
     "profiled_statics",
+    "profiled_latch",
     "profiled_release",
     "profiled_jump",
     "profile_from_table",
@@ -312,9 +313,29 @@ class _Discretisation:
     c_q: np.ndarray = field(repr=False)
 
 
-@lru_cache(maxsize=64)
-def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
-    import scipy.linalg as sla
+@dataclass(frozen=True, eq=False)
+class _Matrices:
+    """Galerkin matrices and quadrature of the profiled half strip (no eigenproblem)."""
+
+    C: np.ndarray
+    M: np.ndarray
+    E: np.ndarray
+    K: np.ndarray
+    g_curv: np.ndarray
+    g_weight: np.ndarray
+    centre: np.ndarray
+    mass: np.ndarray
+    area: np.ndarray
+    xq: np.ndarray
+    wq: np.ndarray
+    Phi_q: np.ndarray
+    Phi2_q: np.ndarray
+    t_q: np.ndarray
+    c_q: np.ndarray
+
+
+@lru_cache(maxsize=256)
+def _galerkin_matrices(profile: Profile, n_grid: int) -> _Matrices:
     from scipy.special import roots_legendre
 
     from .numerical import half_strip_basis
@@ -336,6 +357,17 @@ def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
     M = (Phi * (wX * t)) @ Phi.T
     E = (Phi * wX) @ Phi.T
     K = (Phi2 * (wX * t**3)) @ Phi2.T
+    return _Matrices(C, M, E, K, Phi2 @ (wX * t**3 * c), -(Phi @ (wX * t)), C.sum(axis=1),
+                     Phi @ (wX * t), Phi @ wX, X, wX, Phi, Phi2, t, c)
+
+
+@lru_cache(maxsize=64)
+def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
+    import scipy.linalg as sla
+
+    N = n_grid
+    m = _galerkin_matrices(profile, N)
+    M, E, K = m.M, m.E, m.K
     # M is badly conditioned (its eigenvalues 1/lambda span ~ N^8), K is not (the basis is
     # orthonormal in int phi'' phi'', t^3 only reweights it): solve M u = (1/lambda) K u
     inv_lam, U = sla.eigh(M, K)
@@ -347,9 +379,8 @@ def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
     Psi = U / np.sqrt(inv_lam)  # M-orthonormal, K-diagonal (Psi^T K Psi = Lambda)
     Ehat = Psi.T @ E @ Psi
     return _Discretisation(
-        profile, N, C, lam, Psi, 0.5 * (Ehat + Ehat.T), K,
-        Phi2 @ (wX * t**3 * c), -(Phi @ (wX * t)), C.sum(axis=1),
-        Phi @ (wX * t), Phi @ wX, X, wX, Phi, Phi2, t, c,
+        profile, N, m.C, lam, Psi, 0.5 * (Ehat + Ehat.T), K, m.g_curv, m.g_weight, m.centre,
+        m.mass, m.area, m.xq, m.wq, m.Phi_q, m.Phi2_q, m.t_q, m.c_q,
     )
 
 
@@ -419,20 +450,42 @@ def profiled_statics(beta: float, sign: int = -1, thickness=(), curvature=(), *,
     the latch constraint Z0(1/2) = 0 fixing F0; E0 by Gauss quadrature of the discrete
     Z0 (doubled for the full strip).
     """
-    import scipy.linalg as sla
     beta = check_positive("beta", beta)
     s = check_sign("curvature_sign", sign)
     prof = _profile(thickness, curvature)
     disc = _discretise(prof, _check_grid(n_grid))
-    lu = sla.cho_factor(disc.K)
-    u = sla.cho_solve(lu, s * disc.g_curv + disc.g_weight / beta)
-    w = sla.cho_solve(lu, 0.5 * disc.centre)  # half the point load on the half strip
-    F0 = -float(disc.centre @ u) / float(disc.centre @ w)
-    q0 = u + F0 * w
-    curv = q0 @ disc.Phi2_q - s * disc.c_q
-    Z0 = q0 @ disc.Phi_q
-    E0 = 2.0 * float(np.sum(disc.wq * (0.5 * disc.t_q**3 * curv**2 + disc.t_q * Z0 / beta)))
+    F0, E0, u, w = _statics(disc, beta, s)
     return ProfiledStatics(beta, s, F0, E0, 0.5 / beta - 0.5 * F0, u, w, disc)
+
+
+def _statics(m, beta: float, s: int):
+    """(F0, E0, u, w) from the Galerkin matrices ``m`` (a _Matrices or _Discretisation)."""
+    import scipy.linalg as sla
+
+    lu = sla.cho_factor(m.K)
+    u = sla.cho_solve(lu, s * m.g_curv + m.g_weight / beta)
+    w = sla.cho_solve(lu, 0.5 * m.centre)  # half the point load on the half strip
+    F0 = -float(m.centre @ u) / float(m.centre @ w)
+    q0 = u + F0 * w
+    curv = q0 @ m.Phi2_q - s * m.c_q
+    Z0 = q0 @ m.Phi_q
+    E0 = 2.0 * float(np.sum(m.wq * (0.5 * m.t_q**3 * curv**2 + m.t_q * Z0 / beta)))
+    return F0, E0, u, w
+
+
+def profiled_latch(beta: float, sign: int = -1, thickness=(), curvature=(), *,
+                   n_grid: int = DEFAULT_N_GRID) -> tuple[float, float]:
+    """Latch force F0 and stored energy E0 of a profiled strip, without its eigenproblem.
+
+    Beyond the paper (docs/profiled.md section 3): the same numbers as
+    :func:`profiled_statics` (the same computation on the same matrices), for callers that
+    need the statics only (the constraints of a design run).
+    """
+    beta = check_positive("beta", beta)
+    s = check_sign("curvature_sign", sign)
+    prof = _profile(thickness, curvature)
+    F0, E0, _, _ = _statics(_galerkin_matrices(prof, _check_grid(n_grid)), beta, s)
+    return F0, E0
 
 
 # ---------------------------------------------------------------- release dynamics
