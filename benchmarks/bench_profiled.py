@@ -29,26 +29,34 @@ PROFILES = [Profile((0.3, -0.1), (0.2,)), Profile((-0.2, 0.1, 0.05, 0.02), ())]
 _FRESH = itertools.count(1)
 
 
+#: best CPU time (time.process_time) of the last best_of: on a shared machine the CPU time
+#: of this process is closer to what a quiet machine would show than the wall time
+CPU = {}
+
+
 def best_of(func, repeat=5):
-    times = []
+    times, cpus = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = func()
         times.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    CPU["last"] = min(cpus)
     return min(times), out
 
 
 def one_evaluation() -> None:
     print("1. one evaluation (profiled_jump, error_estimate=False, eigenproblem cached)")
     print(f"{'beta':>5} {'tau':>6} {'H':>5} {'profile':>28} {'uniform jump':>13} "
-          f"{'profiled':>10} {'new profile':>12} {'ratio':>6}")
-    worst = 0.0
+          f"{'profiled':>10} {'(cpu)':>8} {'new profile':>12} {'ratio':>6}")
+    worst = worst_cpu = 0.0
     for beta, tau, H in CASES:
         t_u, _ = best_of(lambda b=beta, t=tau, h=H: jump(b, t, h))
         for prof in PROFILES:
             profiled_jump(beta, tau, H, -1, prof)  # build and cache the eigenproblems
             t_f, r = best_of(lambda b=beta, t=tau, h=H, p=prof: profiled_jump(
                 b, t, h, -1, p, error_estimate=False))
+            c_f = CPU["last"]
             # profiles never solved before (not in the caches), as a design run meets them,
             # with one BLAS thread as lamsa.design runs
             fresh = [Profile(tuple(v * (1 + 1e-3 * next(_FRESH)) for v in prof.thickness),
@@ -58,10 +66,12 @@ def one_evaluation() -> None:
                 t_n, _ = best_of(lambda b=beta, t=tau, h=H, it=it: profiled_jump(
                     b, t, h, -1, next(it), error_estimate=False))
             worst = max(worst, t_f)
+            worst_cpu = max(worst_cpu, c_f)
             label = f"b={prof.thickness}"[:28]
             print(f"{beta:5g} {tau:6g} {H:5g} {label:>28} {t_u * 1e3:11.1f}ms "
-                  f"{t_f * 1e3:8.1f}ms {t_n * 1e3:10.1f}ms {t_f / t_u:6.2f}")
-    print(f"   worst cached evaluation {worst * 1e3:.1f} ms (goal < 20 ms)")
+                  f"{t_f * 1e3:8.1f}ms {c_f * 1e3:6.1f}ms {t_n * 1e3:10.1f}ms {t_f / t_u:6.2f}")
+    print(f"   worst cached evaluation {worst * 1e3:.1f} ms wall, {worst_cpu * 1e3:.1f} ms CPU "
+          f"(goal < 20 ms)")
 
 
 def design_run() -> None:
@@ -72,12 +82,13 @@ def design_run() -> None:
                  modulus="4 GPa", density="1380 kg/m^3", release_time="1 ms", damping=0.1)
     t_u, _ = best_of(lambda: jump(*[float(dev.groups()[k]) for k in ("beta", "tau",
                                                                      "damping")]))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = lamsa.design(dev, "efficiency", ("thickness_profile", "curvature_profile"),
                        n_coefficients=2, model="linear")
     dt = time.perf_counter() - t0
+    dc = time.process_time() - c0
     print("2. linear design run, 4 profile coefficients (default maxiter 20, popsize 8)")
-    print(f"   {dt:.1f} s for {res.n_evaluations} evaluations ({dt / res.n_evaluations * 1e3:.1f}"
+    print(f"   {dt:.1f} s wall, {dc:.1f} s CPU for {res.n_evaluations} evaluations ({dt / res.n_evaluations * 1e3:.1f}"
           f" ms each; one uniform jump {t_u * 1e3:.1f} ms, ratio "
           f"{dt / res.n_evaluations / t_u:.2f}); efficiency {res.objective_start:.2f} -> "
           f"{res.objective_optimum:.2f} % (goal < 60 s)")

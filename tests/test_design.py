@@ -192,3 +192,18 @@ def test_cli_design_bad_input_exit_2(extra, fragment, capsys):
         raise SystemExit(rc)
     assert e.value.code == 2
     assert fragment in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_design_nonlinear_rod_respects_constraints():
+    # the rod path (spring-steel example, K = 1.24: auto chooses the rod) at a coarse N
+    dev = Device.from_toml(EXAMPLES / "spring_steel_strip.toml")
+    start = dev.si()
+    res = lamsa.design(dev, "efficiency", ("release_time",), model="auto", rod_segments=16,
+                       constraints=["energy<=1J"], maxiter=2, popsize=3)
+    assert res.model == "nonlinear" and "linear theory" in res.model_reason
+    assert res.answer_optimum["stored_energy_J"] <= 1.0
+    assert res.objective_optimum >= res.objective_start - 1e-9
+    assert res.optimum["length_m"] == pytest.approx(float(start["length"]), rel=1e-15)
+    data = design_figure_data(res)
+    assert data["optimum"]["reaction"]["R_N"].size > 10

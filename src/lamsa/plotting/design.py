@@ -18,8 +18,8 @@ def plot_design(data: dict):
     """(fig, axes): strips to scale [mm], R(T) [N vs ms], objective vs release time."""
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(11, 6.8), constrained_layout=True)
-    gs = fig.add_gridspec(2, 2, height_ratios=(1.0, 1.0))
+    fig = plt.figure(figsize=(11, 6.0), constrained_layout=True)
+    gs = fig.add_gridspec(2, 2, height_ratios=(0.7, 1.0))
     ax_s = fig.add_subplot(gs[0, :])
     ax_r = fig.add_subplot(gs[1, 0])
     ax_o = fig.add_subplot(gs[1, 1])
@@ -48,7 +48,7 @@ def plot_design(data: dict):
     ax_s.set_xlabel("x [mm]")
     ax_s.set_ylabel("y [mm]")
     ax_s.set_title(f"unloaded strips to scale ({data['model']} model)")
-    ax_s.legend(loc="lower center", fontsize=8)
+    ax_s.legend(loc="upper right", fontsize=8)
     ax_r.axhline(0.0, color="k", lw=0.6)
     ax_r.set_xlabel("t [ms]")
     ax_r.set_ylabel("end reaction R [N]")
