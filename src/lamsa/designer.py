@@ -909,7 +909,8 @@ def strip_outline(length: float, thickness: float, radius: float, thickness_prof
     h = thickness * prof.t(X)
     nx, ny = -np.sin(theta), np.cos(theta)
     return {"x": x, "y": y, "upper_x": x + 0.5 * h * nx, "upper_y": y + 0.5 * h * ny,
-            "lower_x": x - 0.5 * h * nx, "lower_y": y - 0.5 * h * ny, "thickness": h}
+            "lower_x": x - 0.5 * h * nx, "lower_y": y - 0.5 * h * ny, "thickness": h,
+            "s": s}
 
 
 def _reaction_curve(prob: "_Problem", phys: dict, b, a, ans: dict, points: int = 600) -> dict:

@@ -15,14 +15,16 @@ STYLE = {"start": dict(color="0.45", ls="--", label="start"),
 
 
 def plot_design(data: dict):
-    """(fig, axes): strips to scale [mm], R(T) [N vs ms], objective vs release time."""
+    """(fig, axes): strips to scale [mm], their thickness h(s), R(T) [N vs ms], objective
+    vs release time."""
     import matplotlib.pyplot as plt
 
-    fig = plt.figure(figsize=(11, 6.0), constrained_layout=True)
-    gs = fig.add_gridspec(2, 2, height_ratios=(0.7, 1.0))
-    ax_s = fig.add_subplot(gs[0, :])
-    ax_r = fig.add_subplot(gs[1, 0])
-    ax_o = fig.add_subplot(gs[1, 1])
+    fig = plt.figure(figsize=(12, 6.0), constrained_layout=True)
+    gs = fig.add_gridspec(2, 4, height_ratios=(0.7, 1.0))
+    ax_s = fig.add_subplot(gs[0, :3])
+    ax_h = fig.add_subplot(gs[0, 3])
+    ax_r = fig.add_subplot(gs[1, :2])
+    ax_o = fig.add_subplot(gs[1, 2:])
     unit = data["objective_unit"]
     scale = 1e3 if unit == "m" else 1.0
     ounit = "mm" if unit == "m" else unit
@@ -36,6 +38,8 @@ def plot_design(data: dict):
         ax_s.plot(o["x"] * 1e3, o["y"] * 1e3, color=st["color"], ls=st["ls"], lw=0.8,
                   label=f"{st['label']}: {data['objective']} = {d['objective'] * scale:.4g} "
                         f"{ounit}")
+        ax_h.plot(np.asarray(o["s"]) * 1e3, np.asarray(o["thickness"]) * 1e3,
+                  color=st["color"], ls=st["ls"], label=st["label"])
         r = d["reaction"]
         ax_r.plot(np.asarray(r["t_s"]) * 1e3, r["R_N"], color=st["color"], ls=st["ls"],
                   label=st["label"])
@@ -49,6 +53,10 @@ def plot_design(data: dict):
     ax_s.set_ylabel("y [mm]")
     ax_s.set_title(f"unloaded strips to scale ({data['model']} model)")
     ax_s.legend(loc="upper right", fontsize=8)
+    ax_h.set_xlabel("arc length s [mm]")
+    ax_h.set_ylabel("thickness h [mm]")
+    ax_h.set_title("thickness (not to scale)")
+    ax_h.set_ylim(bottom=0.0)
     ax_r.axhline(0.0, color="k", lw=0.6)
     ax_r.set_xlabel("t [ms]")
     ax_r.set_ylabel("end reaction R [N]")
@@ -58,7 +66,7 @@ def plot_design(data: dict):
     ax_o.set_ylabel(f"{data['objective']} [{ounit}]")
     ax_o.set_title("objective against release time (others fixed)")
     ax_o.legend(fontsize=8)
-    return fig, (ax_s, ax_r, ax_o)
+    return fig, (ax_s, ax_h, ax_r, ax_o)
 
 
 def save_design_figure(data: dict, path) -> None:
