@@ -693,6 +693,13 @@ class ProfiledRelease:
     def reaction_force(self, T):
         """End reaction R(T) of the discretised strip (integrated force balance) [-]."""
         T = np.asarray(T, dtype=float)
+        if T.shape == (1,) and not self._res.size and self.tau > 0:
+            # one point (the bisections of the lift-off search: most of the calls): the same
+            # sum without the array machinery, ~4x less overhead
+            t = float(T[0])
+            e = np.exp(self._reg_mu * t)
+            s = float(np.einsum("i,i->", e, self._reg_A).real)
+            return np.array([self.R_inf + self.F0 * (self._cf * math.exp(-t / self.tau) + s)])
         return self.R_inf + self.F0 * (self._cf * self.release(T) + self._expsum(T, self._reg_A)
                                        + self._resonant(T, self._rho))
 
