@@ -140,6 +140,25 @@ SANE = {
     ("animate", "beta"): _BETA, ("animate", "tau"): st.sampled_from(["0.05", "0.5"]),
     ("animate", "segments"): st.sampled_from(["4", "8"]),
     ("animate", "frames"): st.sampled_from(["2", "5"]),
+    # latch (docs/latch.md, docs/limits.md "Latch mechanism"): inside and on the ranges
+    ("latch", "latch_mass"): st.one_of(_logu(0.05, 1e4), st.sampled_from(["inf", "0.05"])),
+    ("latch", "friction"): st.one_of(st.floats(0, 10).map(lambda x: f"{x:.3g}"),
+                                     st.just("0")),
+    ("latch", "motor_force"): st.one_of(_logu(1e-3, 1e3), st.sampled_from(["0", "1e3"])),
+    ("latch", "motor_speed"): st.one_of(_logu(1e-3, 1e3), st.sampled_from(["inf", "1e-3"])),
+    ("latch", "latch_speed"): st.one_of(_logu(1e-3, 1e3), st.just("0")),
+    ("latch", "latch_radius"): _logu(1e-3, 1e2),
+    ("latch", "latch_width"): _logu(1e-3, 1e2),
+    ("latch", "runway"): st.sampled_from(["0", "0.1", "10"]),
+    ("latch", "contact_start"): st.sampled_from(["0", "0.01", "0.05"]),
+    ("latch", "beta"): _logu(0.11, 1e6),
+    ("latch", "damping"): st.one_of(st.floats(0, 100).map(lambda x: f"{x:.3g}"),
+                                    st.just("0")),
+    ("latch", "curvature"): _logu(1e-3, 6),
+    ("latch", "segments"): st.sampled_from(["8", "16", "64", "128"]),
+    ("latch", "modes"): st.sampled_from(["1", "3", "9"]),
+    ("latch", "dt"): st.sampled_from(["1e-5", "1e-3", "0.01", "1"]),
+    ("latch", "t_max"): st.sampled_from(["0.5", "5", "50", "100"]),
 }
 
 

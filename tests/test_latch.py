@@ -404,3 +404,10 @@ def test_device_latch_mechanism_groups():
     assert lt.motor.speed == pytest.approx(1.0 / sc["velocity"].to("m/s").magnitude, rel=1e-12)
     assert lt.geometry.radius == pytest.approx(1e-3 / sc["height"].to("m").magnitude, rel=1e-12)
     assert lt.friction == 0.2 and lt.geometry.kind == "circular"
+    d2 = Device.from_toml(path, mechanism="parabolic", latch_radius="1 mm",
+                          latch_width="0.5 mm", contact_start="0.1 mm", latch_speed="0.2 m/s")
+    lt2 = d2.latch_mechanism()
+    h = d2.scales()["height"].to("m").magnitude
+    assert lt2.geometry.width == pytest.approx(5e-4 / h, rel=1e-12)  # rounding only
+    assert lt2.geometry.start == pytest.approx(1e-4 / h, rel=1e-12)
+    assert lt2.motor.kind == "speed"

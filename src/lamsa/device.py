@@ -104,6 +104,8 @@ FIELDS: dict[str, _Field] = {
     "latch_speed": _Field("latch", "m/s", "nonnegative", "a speed", "0.5 m/s"),
     "latch_radius": _Field("latch", "m", "positive", "a length", "1 mm"),
     "runway": _Field("latch", "m", "nonnegative", "a length", "0 mm"),
+    "latch_width": _Field("latch", "m", "positive", "a length", "1 mm"),
+    "contact_start": _Field("latch", "m", "nonnegative", "a length", "0 mm"),
     "gravity": _Field("environment", "m/s^2", "positive", "an acceleration", "9.81 m/s^2"),
     "damping": _Field("environment", "", "nonnegative", "a dimensionless number", "0.1"),
     "drag_coefficient": _Field("environment", "N s/m^2", "nonnegative",
@@ -648,8 +650,9 @@ class Device:
     def latch_mechanism(self):
         """The ``[latch]`` mechanism fields as a :class:`lamsa.core.latch.Latch` in the
         shell's groups (docs/latch.md): M = m_L/(mu l), F = F_max/(|F0| EI kappa0/l),
-        V = v/(kappa0 l^2/t0), R and the runway in kappa0 l^2.  ``mechanism`` (parabolic,
-        circular) is required; a ``latch_speed`` replaces the motor."""
+        V = v/(kappa0 l^2/t0), R, the runway, the width and the contact start in kappa0 l^2.
+        ``mechanism`` (parabolic, circular) is required; a ``latch_speed`` replaces the
+        motor."""
         from lamsa.core.shell.statics import latch_force
         from lamsa.latch import make_latch
 
@@ -679,7 +682,9 @@ class Device:
                               friction=float(self.quantity("friction").to("").magnitude)
                               if "friction" in self.values else 0.0,
                               latch_radius=ratio("latch_radius", sc["height"], 0.1),
-                              runway=ratio("runway", sc["height"], 0.0), **kw)
+                              runway=ratio("runway", sc["height"], 0.0),
+                              latch_width=ratio("latch_width", sc["height"]),
+                              contact_start=ratio("contact_start", sc["height"], 0.0), **kw)
         except ValueError as exc:
             raise DeviceError(f"latch mechanism: {exc}") from None
 

@@ -232,24 +232,33 @@ def prescribed_jump(body, protocol, modes="converged") -> dict:
             "efficiency": r.efficiency_percent if r.jumped else 0.0}
 
 
-def _rod_prescribed_jump(body, protocol, t_end=None) -> dict:
+def _rod_prescribed_jump(body, protocol, horizon: float | None = None) -> dict:
     """The rod's jump under a prescribed release (:func:`lamsa.core.rod.nonlinear_jump`,
-    the same N and step as the coupled run), in the shell's units."""
+    the same N and step as the coupled run), in the shell's units.
+
+    Followed until lift-off, at most to ``horizon`` (default: the release's end + 10) and
+    at most ``lamsa.core.latch_rod.MAX_ROD_WORK`` node-steps (docs/limits.md); no lift-off
+    by then is reported as ``jumped: False`` with ``horizon`` (not a proof of none)."""
+    from .core.latch_rod import MAX_ROD_WORK
     from .core.rod import default_time_step, nonlinear_jump
 
     p = body.params
     n = p["segments"]
+    h = default_time_step(n, 0.0)
     tau = float(getattr(protocol, "tau", 0.0) or 0.0)
-    if not math.isfinite(tau):
+    if not math.isfinite(tau) or protocol.kind == "tabulated":
         tau = 0.0
     end = getattr(protocol, "t_end", math.inf)
     span = (end if math.isfinite(end) else 5.0 * max(tau, 0.1)) + 10.0
-    r = nonlinear_jump(p["curvature"], p["beta"], tau if protocol.kind != "tabulated" else 0.0,
-                       p["damping"], protocol, n, dt=default_time_step(n, 0.0),
-                       t_max=min(span, 100.0), flight=False)
+    t_max = min(span, 100.0, (MAX_ROD_WORK // n) * h)
+    if horizon is not None:
+        t_max = min(t_max, max(float(horizon), 10 * h))
+    r = nonlinear_jump(p["curvature"], p["beta"], tau, p["damping"], protocol, n, dt=h,
+                       t_max=t_max, flight=False)
     return {"jumped": bool(r.jumped), "takeoff_time": r.t_jump if r.jumped else math.nan,
             "takeoff_velocity": r.takeoff_velocity if r.jumped else math.nan,
-            "efficiency": r.efficiency_percent if r.jumped else 0.0}
+            "efficiency": r.efficiency_percent if r.jumped else 0.0,
+            "horizon": t_max}
 
 
 # --------------------------------------------------------------------------- one run
@@ -295,14 +304,24 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
     if not (math.isfinite(t_end) and t_end > 0):
         return LatchResult(run, body, latch)
     fit = fit_release(run.T, run.f, t_end)
-    fitted = prescribed_jump(body, get_protocol(fit.best, fit.best_tau))
-    expo = prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]))
+    if body.name == "rod":
+        # the comparisons are followed as long as the coupled run could be, plus 5
+        from .core.latch_rod import FREE_SPAN
+
+        hz = (run.T_jump if run.jumped else t_end + FREE_SPAN) + 5.0
+        fitted = _rod_prescribed_jump(body, get_protocol(fit.best, fit.best_tau), hz)
+        expo = _rod_prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]),
+                                    hz)
+    else:
+        fitted = prescribed_jump(body, get_protocol(fit.best, fit.best_tau))
+        expo = prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]))
     replay = None
     if math.isfinite(run.unlatch_time) and body.name == "rod":
         ts, fs, _ = run.fine_force
         ts, fs = np.r_[ts, ts[-1] + 1e-12], np.r_[fs, 0.0]
         fs[0] = 1.0  # the latched value (the contact multiplier gives it to rounding)
-        replay = prescribed_jump(body, tabulated(ts, fs))
+        replay = _rod_prescribed_jump(body, tabulated(ts, fs),
+                                      (run.T_jump if run.jumped else ts[-1] + 10.0) + 5.0)
     elif math.isfinite(run.unlatch_time):
         ts, fs = run.force_protocol_samples()
         replay = prescribed_jump(body, tabulated(ts, fs), REPLAY_MODES)

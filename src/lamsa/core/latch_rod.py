@@ -478,9 +478,10 @@ from dataclasses import dataclass  # noqa: E402
 
 #: rod steps per kernel call (the series of one call: CHUNK x 16 floats = 2.6 MB)
 CHUNK = 20_000
-#: rod steps allowed in the contact phase (docs/limits.md): ~10-20 us each at N = 64, so a
-#: contact phase stays within ~10 s; a slower latch ends as ``undecided`` with that reason
-MAX_ROD_STEPS = 600_000
+#: work allowed in each phase, in node-steps (steps x N; docs/limits.md): a step costs
+#: ~0.3-0.5 us per node, so each phase stays within ~5 s (N = 64: 156 000 steps, 7.6 time
+#: units; N = 128: 78 000 steps, 0.95 time units); beyond, ``undecided`` with the reason
+MAX_ROD_WORK = 10_000_000
 #: the rod has no energy-bound proof of "no lift-off": after unlatching it is followed for
 #: at most this long (a few periods of its first mode, T1 ~ 0.64) before ``undecided``
 FREE_SPAN = 10.0
@@ -589,7 +590,8 @@ def simulate_rod(body: RodBody, latch, *, dt: float = 1e-3, t_max: float = 50.0)
     parts = []  # (t0, series rows) of the contact phase, duplicates removed
     event, done, F_last = 0, 0, math.nan
     if not stuck:
-        limit = min(n_total, MAX_ROD_STEPS)
+        max_steps = MAX_ROD_WORK // n
+        limit = min(n_total, max_steps)
         while done < limit:
             k = min(CHUNK, limit - done)
             nd, event, ser, F_last = integrate_latched(
@@ -632,9 +634,9 @@ def simulate_rod(body: RodBody, latch, *, dt: float = 1e-3, t_max: float = 50.0)
         status = "jumped"
     elif name in ("separation", "edge"):
         unlatch_time, unlatch_reason = float(cT[-1]), name
-    elif done >= MAX_ROD_STEPS and done < n_total:
-        msg = (f"the contact phase needed more than {MAX_ROD_STEPS} rod steps before "
-               f"T = {t_max:g} (a crawling latch; docs/limits.md); stopped at "
+    elif done >= MAX_ROD_WORK // n and done < n_total:
+        msg = (f"the contact phase needed more than {MAX_ROD_WORK // n} rod steps (N = {n}) "
+               f"before T = {t_max:g} (a crawling latch; docs/limits.md); stopped at "
                f"T = {cT[-1]:.6g}")
     # ------------------------------------------------------------ free phase
     fT = np.empty(0)
@@ -643,7 +645,7 @@ def simulate_rod(body: RodBody, latch, *, dt: float = 1e-3, t_max: float = 50.0)
         fs_parts = []
         mu0, mun = state[3], state[4]
         t_end = min(t_max, unlatch_time + FREE_SPAN)
-        n_free = int(math.ceil((t_end - unlatch_time) / h_rod))
+        n_free = min(int(math.ceil((t_end - unlatch_time) / h_rod)), MAX_ROD_WORK // n)
         fdone, fev = 0, 0
         while fdone < n_free:
             k = min(CHUNK, n_free - fdone)

@@ -14,33 +14,52 @@ import numpy as np
 
 from . import register
 
-ZONE_FORCES = (0.15, 10.0)
+#: motor stall forces (in holding forces F0) and latch radii of the zone map; the forces
+#: reach below the stuck boundary F_m/F_0 = mu = 0.1 of a latch resting on its apex
+ZONE_FORCES = (0.05, 10.0)
 ZONE_RADII = (0.01, 1.0)
+#: grid sizes (forces x radii) per body: (quick, full).  Cost on one quiet core: a
+#: point-mass run ~0.05 s, a shell run ~0.3-2 s (the contact ODE and the hand-over of the
+#: quasi-static modes), stuck runs ~0: quick ~1 min (57 s CPU measured), full ~7 min
+ZONE_SIZES = {"massspring": (12, 32), "shell": (6, 16)}
+ZONE_FRICTION = 0.1
+ZONE_NOTE = (r"Parabolic latch, latch mass $M = m_L/m_{body} = 1$, friction $\mu = 0.1$, "
+             r"linear force-velocity motor of stall force $F_m$ and unloaded speed "
+             r"$V_{max} = v_{max}/v_s = 1$; $F_0$ the latch's holding force; $R$ the "
+             r"surface's apex radius in the body's height unit $L$ ($l_0$ point mass, "
+             r"$l^2\kappa_0$ shell)." "\n"
+             r"Velocity unit $v_s = l_0 (k/m_1)^{1/2}$ (point mass), $l^2 \kappa_0/t_0$ "
+             r"(shell, centre of mass). Groups: docs/latch.md section 4.")
 
 
-def zone_data(n: int, dt: float = 1e-2):
-    """{title: Dataset} of the zone maps on an n x n log grid (both bodies, defaults of
-    docs/latch.md: parabolic latch, M = 1, mu = 0.1, V_max = 1)."""
+def zone_data(n: int | None = None, dt: float = 1e-2, *, quick: bool = True):
+    """{title: Dataset} of the zone maps on log grids (both bodies, defaults of
+    docs/latch.md: parabolic latch, M = 1, mu = 0.1, V_max = 1).  ``n``: one n x n grid for
+    both (tests); otherwise ZONE_SIZES."""
     from lamsa.latch import make_body, zone_map
 
-    F = np.geomspace(*ZONE_FORCES, n)
-    R = np.geomspace(*ZONE_RADII, n)
-    return {
-        r"point mass on a spring ($\beta = 5$, $\Gamma = 0.1$)":
-            zone_map(make_body("massspring"), F, R, dt=dt),
-        r"linear shell ($\beta = 1$, $H = 0.1$)": zone_map(make_body("shell"), F, R, dt=dt),
-    }
+    out = {}
+    for body, title in (("massspring", r"point mass on a spring ($\beta = 5$, "
+                                       r"$\Gamma = 0.1$, $m_2/m_1 = 0.1$)"),
+                        ("shell", r"linear shell ($\beta = 1$, $H = 0.1$)")):
+        k = n if n is not None else ZONE_SIZES[body][0 if quick else 1]
+        F = np.geomspace(*ZONE_FORCES, k)
+        R = np.geomspace(*ZONE_RADII, k)
+        out[title] = zone_map(make_body(body), F, R, friction=ZONE_FRICTION, dt=dt)
+    return out
 
 
 @register("latch_zone", "beyond the paper (LaMSA template 'zone' plot)")
 def latch_zone(outdir: Path, quick: bool) -> list[Path]:
     """Take-off velocity over motor force x latch radius, point mass and shell."""
+    from lamsa.core.latch import stuck_threshold
     from lamsa.plotting.latch import plot_latch_zone
 
-    maps = zone_data(3 if quick else 12)
-    fig, _ = plot_latch_zone(maps)
+    maps = zone_data(quick=quick)
+    fig, _ = plot_latch_zone(maps, stuck_force=stuck_threshold(0.0, ZONE_FRICTION),
+                             note=ZONE_NOTE)
     path = Path(outdir) / "latch_zone.png"
-    fig.savefig(path, dpi=130)
+    fig.savefig(path, dpi=130, bbox_inches="tight")
     return [path]
 
 
@@ -57,10 +76,13 @@ def latch_force_fit(outdir: Path, quick: bool) -> list[Path]:
 
     fit = fit_release(run.T, run.f, run.unlatch_time)
     tf = np.linspace(0, 2 * run.unlatch_time, 400)
-    fits = {rf"{k}, $\tau = {fit.tau[k]:.3g}$ (RMS {fit.residual[k]:.2g})":
+    names = {"exponential": "exponential (the paper's SI eq:latch)"}
+    fits = {rf"{names.get(k, k)}, $\tau$ = {fit.tau[k]:.3g} (RMS {fit.residual[k]:.2g})":
             (tf, get_protocol(k, fit.tau[k]).value(tf)) for k in fit.tau}
-    fig, _ = plot_latch_force_fit(run.T, run.f, fits, t_end=run.unlatch_time,
-                                  title="parabolic latch on the shell (defaults)")
+    fig, _ = plot_latch_force_fit(
+        run.T, run.f, fits, t_end=run.unlatch_time,
+        title=r"parabolic latch ($R = 0.1$, $M = 1$, $\mu = 0.1$, $F_m/F_0 = 1$, "
+              r"$V_{max} = 1$)" "\n" r"on the linear shell ($\beta = 1$, $H = 0.1$)")
     path = Path(outdir) / "latch_force_fit.png"
     fig.savefig(path, dpi=130)
     return [path]
