@@ -58,6 +58,22 @@ def test_rod_coupled_tends_to_shell_coupled_at_small_curvature():
     assert errs[64] < 0.25 * errs[16]  # converging in N (first order or better)
 
 
+def test_rod_infinitely_fast_latch_is_the_instantaneous_release():
+    """V0 = 1e3 on a curved surface: the contact force would be tensile in the first step, so
+    the latch lets go at T = 0 and the rod jumps as under the step release (SI
+    eq:relaxation, tau = 0) of lamsa.core.rod.nonlinear_jump."""
+    lt = make_latch("parabolic", latch_mass=math.inf, latch_speed=1e3, friction=0.0)
+    run = C.simulate(rod_body(1.0, 0.1, 1.0, 64), lt, dt=1e-3)
+    assert run.unlatch_time == 0.0 and run.status == "jumped"
+    ref = nonlinear_jump(1.0, 1.0, 0.0, 0.1, "step", 64, dt=default_time_step(64, 0.0),
+                         flight=False)
+    # 5e-4: the step protocol still pushes in the first half kick (f(0) = 1, an impulse
+    # F_h dt/2 ~ 1.3e-4 of the take-off momentum), the latch is gone at 0+; measured
+    # 1.1e-4 (T_jump), 1.7e-5 (V)
+    assert run.T_jump == pytest.approx(ref.t_jump, rel=5e-4)
+    assert run.takeoff_velocity == pytest.approx(ref.takeoff_velocity, rel=5e-4)
+
+
 # ----------------------------------------------------------------- energy ledger
 @pytest.mark.parametrize("kind,R,mu,motor", [("parabolic", 0.1, 0.1, ("linear", 1.0, 1.0)),
                                               ("circular", 0.3, 0.3, ("linear", 2.0, 0.5)),

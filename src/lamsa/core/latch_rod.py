@@ -279,11 +279,15 @@ def integrate_latched(x, z, vx, vz, m, ds, kappa, B, g, H, dt, ic, n_max, newton
             for k in range(nc):
                 lam[k] += dl[k]
             lc += d
-        if jam:
-            event = 5
-            break
-        if not ok:
-            event = -1
+        if jam or not ok:
+            # no contact force holds the body on the surface: past the edge within this
+            # step, or a tensile force (the surface outran the body, e.g. a very fast
+            # latch) is a release, not a jam
+            if Xn >= xe or lc < 0.0:
+                series[step, 10] = hold if math.isnan(muc) else muc
+                event = 3 if Xn >= xe else 2
+            else:
+                event = 5 if jam else -1
             break
         # ---- reactions and latch force at time step*dt (mean of the two multipliers)
         if math.isnan(mu0):
@@ -306,7 +310,7 @@ def integrate_latched(x, z, vx, vz, m, ds, kappa, B, g, H, dt, ic, n_max, newton
         if Xn >= xe:
             # the contact passes the edge within this step: the force acting at this
             # sample is the last velocity-stage one (lc would hold the body on the edge)
-            series[step, 10] = lc if math.isnan(muc) else muc
+            series[step, 10] = hold if math.isnan(muc) else muc
             event = 3
             break
         # ---- accept positions, half-step velocities
