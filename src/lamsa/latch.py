@@ -303,7 +303,11 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
     t_end = run.unlatch_time if math.isfinite(run.unlatch_time) else run.T_jump
     if not (math.isfinite(t_end) and t_end > 0):
         return LatchResult(run, body, latch)
-    fit = fit_release(run.T, run.f, t_end)
+    if run.fine_force is not None:
+        # the rod's force at every rod step: the fit does not depend on the output dt
+        fit = fit_release(run.fine_force[0], run.fine_force[1], t_end)
+    else:
+        fit = fit_release(run.T, run.f, t_end)
     if body.name == "rod":
         # the comparisons are followed as long as the coupled run could be, plus 5
         from .core.latch_rod import FREE_SPAN
