@@ -279,7 +279,8 @@ class LatchResult:
         The jump with the fitted exponential (the paper's assumption).
     replayed_jump : dict or None
         The jump with the produced F(T) replayed as a tabulated protocol (must equal the
-        coupled one up to the coupling's own accuracy).
+        coupled one up to the coupling's own accuracy); None unless the coupled run
+        jumped after unlatching.
     """
 
     run: LatchRun
@@ -320,7 +321,12 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
         fitted = prescribed_jump(body, get_protocol(fit.best, fit.best_tau))
         expo = prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]))
     replay = None
-    if math.isfinite(run.unlatch_time) and body.name == "rod":
+    # the replay checks the coupling on a jump; without one (undecided, never, recontact)
+    # the table's lift-off search would scan the whole horizon, piece by piece and mode by
+    # mode (minutes for a long, undamped contact: a fuzz finding), for a mere "no jump"
+    if not run.jumped:
+        pass
+    elif math.isfinite(run.unlatch_time) and body.name == "rod":
         ts, fs, _ = run.fine_force
         ts, fs = np.r_[ts, ts[-1] + 1e-12], np.r_[fs, 0.0]
         fs[0] = 1.0  # the latched value (the contact multiplier gives it to rounding)
