@@ -24,7 +24,7 @@ ZONE_RADII = (0.01, 1.0)
 ZONE_SIZES = {"massspring": (12, 32), "shell": (6, 16)}
 ZONE_FRICTION = 0.1
 ZONE_NOTE = (r"Parabolic latch, latch mass $M = m_L/m_{body} = 1$, friction $\mu = 0.1$, "
-             r"linear force-velocity motor of stall force $F_m$ and unloaded speed "
+             r"linear force-velocity motor of stall force $F_m$" "\n" r"and unloaded speed "
              r"$V_{max} = v_{max}/v_s = 1$; $F_0$ the latch's holding force; $R$ the "
              r"surface's apex radius in the body's height unit $L$ ($l_0$ point mass, "
              r"$l^2\kappa_0$ shell)." "\n"
@@ -59,7 +59,7 @@ def latch_zone(outdir: Path, quick: bool) -> list[Path]:
     fig, _ = plot_latch_zone(maps, stuck_force=stuck_threshold(0.0, ZONE_FRICTION),
                              note=ZONE_NOTE)
     path = Path(outdir) / "latch_zone.png"
-    fig.savefig(path, dpi=130, bbox_inches="tight")
+    fig.savefig(path, dpi=130)
     return [path]
 
 

@@ -37,8 +37,11 @@ def plot_latch_zone(maps: dict, *, variable: str = "takeoff_velocity",
     note : str
         Text under the panels (the groups and units).
     """
-    fig, axes = plt.subplots(1, len(maps), figsize=(5.6 * len(maps), 4.6),
+    fig, axes = plt.subplots(1, len(maps), figsize=(5.6 * len(maps), 5.4 if note else 4.6),
                              constrained_layout=True, squeeze=False)
+    if note:
+        # room under the panels for the note (inside the canvas)
+        fig.get_layout_engine().set(rect=(0.0, 0.14, 1.0, 0.86))
     for ax, (title, ds) in zip(axes[0], maps.items()):
         F = ds["motor_force"].values
         R = ds["latch_radius"].values
@@ -53,7 +56,8 @@ def plot_latch_zone(maps: dict, *, variable: str = "takeoff_velocity",
             ax.pcolormesh(eR, eF, np.ma.masked_where(~stuck, np.ones(stuck.shape)),
                           shading="flat", cmap=ListedColormap(["0.82"]), vmin=0, vmax=2)
         if stuck_force is not None and F.min() < stuck_force < F.max():
-            ax.axhline(stuck_force, color="w", ls="--", lw=1.2)
+            line = ax.axhline(stuck_force, color="w", ls="--", lw=1.2)
+            line.set_gid("direct-label")  # labelled in place by the text below
             ax.text(R.min(), stuck_force, r" grey, below: stuck ($F_m/F_0 \leq \mu$)",
                     color="w", va="bottom", ha="left", fontsize=8)
         ax.set_xscale("log")
@@ -65,7 +69,7 @@ def plot_latch_zone(maps: dict, *, variable: str = "takeoff_velocity",
                 ha="right", va="bottom", color="0.25", fontsize=7)
         fig.colorbar(mesh, ax=ax, label=colorbar_label)
     if note:
-        fig.text(0.5, -0.01, note, ha="center", va="top", fontsize=8, wrap=True)
+        fig.text(0.5, 0.01, note, ha="center", va="bottom", fontsize=8)
     return fig, axes[0]
 
 
