@@ -89,6 +89,20 @@ ROD_K_MAX = 2 * math.pi
 #: release is the step (use --protocol step) or quasi-static
 ROD_TAU_MIN = 1e-3
 ROD_TAU_MAX = 10.0
+#: modelled CPU seconds of one rod run (`lamsa nonlinear`, lamsa.core.rod_cost.run_cost, a
+#: worst case: the contact phase to t_max = 5 + 20 tau and the flight to its 1e6-step cap,
+#: with the N/2, N/4, N/8 runs of the error estimate): larger runs are refused before any
+#: work.  300 s admits the default N = 64 at every tau (126 s at tau = 10), N = 128 up to
+#: tau ~ 3 and N = 256 at small tau; N = 256, tau = 10 is 5 200 s (it took hours unchecked)
+ROD_RUN_COST_MAX_S = 300.0
+#: modelled CPU seconds of a non-linear map (lamsa.core.rod_cost.map_cost, the same worst
+#: case without the flight): 14 400 s (4 h) admits the documented 64 x 64 map at N = 64
+#: (tau 0.005..0.5 log: 12 650 s modelled, ~3 min measured: its points lift off after
+#: 1/20 - 1/80 of t_max); the largest map, 16 384 points at N = 256, tau = 10, is ~1e8 s
+NONLINEAR_MAP_COST_MAX_S = 14_400.0
+#: the most `--max-cost` may ask for: a day for one rod run, a week for a map
+ROD_RUN_COST_CEILING_S = 86_400.0
+NONLINEAR_MAP_COST_CEILING_S = 604_800.0
 #: animation frames: each is one rendered image (~0.1 s); 1000 frames is 40 s at 24 fps
 FRAMES_MAX = 1_000
 #: frames per second: GIF timing has a resolution of 10 ms, so 100 fps is its maximum

@@ -35,8 +35,33 @@ def register(sub) -> None:
     p.add_argument("--no-error-estimate", action="store_true",
                    help="skip the N/2, N/4 runs of the error estimate (~15 %% of the work)")
     p.add_argument("--json", action="store_true", help="print one JSON record")
+    p.add_argument("--max-cost", type=real(1.0, L.ROD_RUN_COST_CEILING_S),
+                   default=L.ROD_RUN_COST_MAX_S, metavar="SECONDS",
+                   help="modelled CPU seconds the run may take, a worst case with no "
+                        f"lift-off (default {L.ROD_RUN_COST_MAX_S:g}): a larger run is "
+                        "refused before any work (docs/limits.md)")
     add_profile_args(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, _validate=validate)
+
+
+def validate(args) -> None:
+    """The run's modelled cost against --max-cost (pure Python, before any import)."""
+    check_run_cost(args.segments, args.tau, args.max_cost, flight=not args.no_flight,
+                   error_estimate=not args.no_error_estimate)
+
+
+def check_run_cost(segments: int, tau: float, limit: float, *, flight: bool = True,
+                   error_estimate: bool = False, t_max: float | None = None) -> None:
+    """Refuse a rod run whose modelled cost (lamsa.core.rod_cost.run_cost) exceeds limit."""
+    from lamsa.core.rod_cost import run_cost  # pure Python
+
+    est = run_cost(segments, tau, flight=flight, error_estimate=error_estimate, t_max=t_max)
+    if est > limit:
+        raise UserError(f"--segments x --tau: the run is estimated at up to {est:.3g} s of "
+                        f"computing (no lift-off before t_max, the flight to its cap), over "
+                        f"the limit --max-cost {limit:g} s (docs/limits.md); use fewer "
+                        f"segments, a smaller tau, --no-flight, --no-error-estimate, or raise "
+                        f"--max-cost")
 
 
 def solve(args, **kwargs):

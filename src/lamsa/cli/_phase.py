@@ -89,6 +89,13 @@ def register(sub) -> None:
                    type=text(200), metavar="ADDRESS",
                    help="with --scheduler local: serve the dask dashboard (default address "
                         "127.0.0.1:8787); off unless given")
+    p.add_argument("--max-cost", type=real(1.0, L.NONLINEAR_MAP_COST_CEILING_S), default=None,
+                   metavar="SECONDS",
+                   help="--model nonlinear: modelled CPU seconds the map may take, a worst "
+                        "case with no point lifting off (default "
+                        f"{L.NONLINEAR_MAP_COST_MAX_S:g}, at most "
+                        f"{L.NONLINEAR_MAP_COST_CEILING_S:g}): a larger map is refused "
+                        "before any work (docs/limits.md)")
     add_max_memory(p)
     p.set_defaults(func=run, _validate=validate, _own_progress=True)
 
@@ -111,7 +118,8 @@ def validate(args) -> None:
     if args.model == "nonlinear":
         validate_nonlinear(args)
         return
-    for flag, value in (("--curvature", args.curvature), ("--segments", args.segments)):
+    for flag, value in (("--curvature", args.curvature), ("--segments", args.segments),
+                        ("--max-cost", args.max_cost)):
         if value is not None:
             raise UserError(f"{flag}: only with --model nonlinear")
     if args.no_error_estimate:
@@ -154,6 +162,18 @@ def validate_nonlinear(args) -> None:
                         "and >= 32 (or give --no-error-estimate)")
     check_memory(f"a non-linear map of {n} points", n * L.NONLINEAR_MAP_BYTES_PER_POINT,
                  args.max_memory)
+    from lamsa.core.rod_cost import map_cost  # pure Python
+
+    from ._efficiency import axis_values
+
+    limit = L.NONLINEAR_MAP_COST_MAX_S if args.max_cost is None else args.max_cost
+    est = map_cost(n_k, axis_values(args.tau), seg, not args.no_error_estimate)
+    if est > limit:
+        raise UserError(f"--curvature x --tau x --segments: the map is estimated at up to "
+                        f"{est:.3g} s of computing (every point to t_max = 5 + 20 tau), over "
+                        f"the limit --max-cost {limit:g} s (docs/limits.md); use fewer points, "
+                        f"fewer segments, smaller tau, --no-error-estimate, or raise "
+                        f"--max-cost")
 
 
 def parse_grid(args):

@@ -1,0 +1,109 @@
+"""A cost model of the non-linear rod, for the limits of ``lamsa nonlinear`` and
+``lamsa phase --model nonlinear`` (beyond the paper; docs/limits.md, docs/nonlinear.md).
+
+Pure Python (math only, no allocation), so the command line can bound a run's cost before it
+imports anything heavy.  The model is a worst case, not a prediction: every contact phase is
+costed to its end ``t_max = 5 + 20 tau`` (as if the rod never lifted off) and every flight to
+its cap of ``ROD_FLIGHT_STEPS_MAX`` steps.  A run that lifts off stops earlier, typically
+after 1/20 - 1/80 of the contact steps (docs/nonlinear.md), so its measured cost is far
+below the estimate; a run that does not lift off costs about the estimate.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .limits import ROD_FLIGHT_STEPS_MAX
+
+__all__ = ["time_step", "contact_steps", "step_cost", "latched_cost", "run_cost",
+           "map_cost"]
+
+#: the rod's time-step rule (lamsa.core.rod.default_time_step, not imported: numpy): dt =
+#: DT_FRACTION * 0.5 / N^2, capped at tau / STEPS_PER_TAU (tests/test_rod_cost.py checks
+#: both against the rod's own constants)
+DT_FRACTION = 0.4
+STEPS_PER_TAU = 40
+#: levels of the error estimate (N, N/2, N/4, N/8; lamsa.core.rod.ERROR_LEVELS)
+ERROR_LEVELS = 4
+
+# CPU seconds per RATTLE step, a + b N, rounded up from measurements on one core of the
+# 2-core reference machine at load average 11-12 (~7 other jobs), runs that do not lift off
+# (K = 2, beta = 10, tau = 10, 320-20 000 steps): 1.9 us at N = 8, 2.8 at 16, 4.4 at 32,
+# 8-11 at 64 (docs/nonlinear.md: 11-17 at load 7-10), 8-18 at 128, 13-27 at 256.
+#: fixed part of a step [s]
+STEP_S = 2e-6
+#: per segment and step [s]
+STEP_PER_SEGMENT_S = 2.5e-7
+# The latched state (Newton with continuation in K, dense (N+2)-square solves): measured
+# 2-4 ms at N <= 64, 0.05-0.49 s at 128, 0.74-0.77 s at 256: c + d N^3, rounded up.
+#: fixed part of a latched-state solve [s]
+LATCHED_S = 1e-2
+#: per segment cubed [s]
+LATCHED_PER_SEGMENT3_S = 2.5e-7
+#: one certified column solve of the linear reference of a map, per tau [s] (milliseconds)
+LINEAR_PER_TAU_S = 2e-2
+
+
+def time_step(n_segments: int, tau: float) -> float:
+    """The rod's default time step: 0.2/N^2, capped at tau/40 (as
+    ``lamsa.core.rod.default_time_step``). Beyond the paper."""
+    dt = DT_FRACTION * 0.5 / n_segments**2
+    if tau > 0:
+        dt = min(dt, tau / STEPS_PER_TAU)
+    return dt
+
+
+def contact_steps(n_segments: int, tau: float, t_max: float | None = None) -> int:
+    """Steps of a contact phase run to its end (``t_max``, default 5 + 20 tau)."""
+    t_max = 5.0 + 20.0 * tau if t_max is None else t_max
+    return math.ceil(t_max / time_step(n_segments, tau))
+
+
+def step_cost(n_segments: int) -> float:
+    """Modelled CPU seconds of one time step at ``n_segments`` (an over-estimate)."""
+    return STEP_S + STEP_PER_SEGMENT_S * n_segments
+
+
+def latched_cost(n_segments: int) -> float:
+    """Modelled CPU seconds of one latched-state solve (an over-estimate)."""
+    return LATCHED_S + LATCHED_PER_SEGMENT3_S * n_segments**3
+
+
+def _levels(n_segments: int, error_estimate: bool) -> list[int]:
+    """The factors f of the runs at N/f: (1,) or (1, 2, 4, 8) with the error estimate (only
+    where N allows it, as lamsa.core.rod._with_error_estimate)."""
+    top = 2 ** (ERROR_LEVELS - 1)
+    if error_estimate and not (n_segments % (2 * top) or n_segments // top < 4):
+        return [2**k for k in range(ERROR_LEVELS)]
+    return [1]
+
+
+def run_cost(n_segments: int, tau: float, *, flight: bool = True, error_estimate: bool = False,
+             t_max: float | None = None, latched: bool = True) -> float:
+    """Modelled CPU seconds of one ``nonlinear_jump`` run, an upper bound: the contact phase
+    to ``t_max`` (default 5 + 20 tau), the flight to its cap, the runs at N/2, N/4, N/8 of
+    the error estimate (time step f^2 dt at N/f), and (``latched``) their latched states.
+    Beyond the paper (docs/limits.md)."""
+    n = int(n_segments)
+    dt = time_step(n, tau)
+    t_max = 5.0 + 20.0 * tau if t_max is None else float(t_max)
+    total = 0.0
+    for f in _levels(n, error_estimate):
+        steps = math.ceil(t_max / (dt * f * f))
+        if flight:
+            steps += ROD_FLIGHT_STEPS_MAX
+        total += steps * step_cost(n // f) + (latched_cost(n // f) if latched else 0.0)
+    return total
+
+
+def map_cost(n_k: int, taus, n_segments: int, error_estimate: bool = True) -> float:
+    """Modelled CPU seconds of a non-linear map (``lamsa phase --model nonlinear``) of
+    ``n_k`` curvature rows over ``taus``: every point to lift-off or t_max (no flight), the
+    latched states once per row, the linear reference once per tau.  An upper bound
+    (docs/limits.md)."""
+    taus = [float(t) for t in taus]
+    per_row = sum(run_cost(n_segments, t, flight=False, error_estimate=error_estimate,
+                           latched=False) for t in taus)
+    rows = per_row + sum(latched_cost(n_segments // f)
+                         for f in _levels(int(n_segments), error_estimate))
+    return n_k * rows + LINEAR_PER_TAU_S * len(taus)
