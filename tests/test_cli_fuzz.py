@@ -162,6 +162,18 @@ SANE = {
 }
 
 
+#: options always given (with these values) when the predicate holds for the argument
+#: vector drawn so far: the rod's --max-cost (a modelled worst case, lamsa.core.rod_cost)
+#: defaults to 300 s for a run and 14 400 s for a map, far beyond TIME_LIMIT_S; 20 modelled
+#: s keeps every accepted rod vector inside it (the model over-estimates, docs/limits.md)
+_ROD_COST = st.sampled_from(["1", "5", "20"])
+FORCED = {
+    ("phase", "max_cost"): (lambda argv: "nonlinear" in " ".join(argv), _ROD_COST),
+    ("nonlinear", "max_cost"): (lambda argv: True, _ROD_COST),
+    ("latch", "max_cost"): (lambda argv: "rod" in " ".join(argv), _ROD_COST),
+}
+
+
 @st.composite
 def paths(draw, base: Path, *, kind: str):
     """Output/input path: missing folder, existing folder, existing file, fresh file..."""
@@ -221,6 +233,10 @@ def argv_for(draw, command: str, base: Path, sane: float = 0.5):
         if action.nargs == 0:  # a switch
             if draw(st.booleans()):
                 argv.append(flag)
+            continue
+        forced = FORCED.get((command, action.dest))
+        if forced and forced[0](argv):
+            argv.append(f"{flag}={draw(forced[1])}")
             continue
         include = action.required or draw(st.integers(0, 3)) == 0
         if action.required and draw(st.integers(0, 19)) == 0:

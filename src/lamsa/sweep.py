@@ -464,12 +464,13 @@ def _run_on_dask(client, func, tasks, bar, timeout):
 
 
 class _Progress:
-    """A rich progress bar (only used on a terminal)."""
+    """A rich progress bar on stderr (only used on a terminal): stdout carries results."""
 
     def __init__(self, total: int, label: str):
+        from rich.console import Console
         from rich.progress import Progress
 
-        self._p = Progress(transient=True)
+        self._p = Progress(transient=True, console=Console(stderr=True))
         self._p.start()
         self._task = self._p.add_task(label, total=total)
 

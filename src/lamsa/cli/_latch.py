@@ -95,6 +95,9 @@ def _check(flag, key, value):
 #: prescribed-release rod runs after the coupled one (fitted, exponential, replay), each to
 #: at most 100 time units (lamsa.latch._rod_prescribed_jump)
 _ROD_PRESCRIBED_RUNS, _ROD_PRESCRIBED_T_MAX = 3, 100.0
+#: the coupled run's bounds (lamsa.core.latch_rod.MAX_ROD_STEPS, FREE_SPAN; not imported:
+#: numpy; tests/test_rod_cost.py checks them): contact-phase steps, free span after unlatching
+_ROD_CONTACT_STEPS_MAX, _ROD_FREE_SPAN = 600_000, 10.0
 
 
 def _check_rod_cost(args) -> None:
@@ -113,10 +116,12 @@ def _check_rod_cost(args) -> None:
         if args.max_cost is not None:
             raise UserError("--max-cost: only with --body rod")
         return
-    from lamsa.core.rod_cost import run_cost
+    from lamsa.core.rod_cost import contact_steps, latched_cost, run_cost, step_cost
 
     n = args.segments
-    est = run_cost(n, 0.0, flight=False, t_max=args.t_max) + _ROD_PRESCRIBED_RUNS * run_cost(
+    coupled = min(contact_steps(n, 0.0, args.t_max),
+                  _ROD_CONTACT_STEPS_MAX + contact_steps(n, 0.0, _ROD_FREE_SPAN))
+    est = coupled * step_cost(n) + latched_cost(n) + _ROD_PRESCRIBED_RUNS * run_cost(
         n, 0.0, flight=False, t_max=_ROD_PRESCRIBED_T_MAX)
     if est > limit:
         raise UserError(f"--segments x --t-max: the rod run is estimated at up to {est:.3g} s "

@@ -1,0 +1,151 @@
+"""The cost model of the non-linear rod (lamsa.core.rod_cost) and the --max-cost refusals of
+``lamsa nonlinear``, ``lamsa phase --model nonlinear`` and ``lamsa latch --body rod``."""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import time
+
+import pytest
+
+from lamsa.cli import build_parser, main
+from lamsa.core import rod, rod_cost
+
+
+def test_model_is_pure_python():
+    tree = ast.parse(inspect.getsource(rod_cost))
+    names = {a.name for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))
+             for a in n.names}
+    mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert not ({"numpy", "scipy", "numba"} & (names | mods))
+
+
+def test_time_step_rule_is_the_rods():
+    # the model copies the rod's constants (numpy-free): they must not drift apart
+    assert (rod_cost.DT_FRACTION, rod_cost.STEPS_PER_TAU, rod_cost.ERROR_LEVELS) == \
+        (rod._DT_FRACTION, rod._STEPS_PER_TAU, rod.ERROR_LEVELS)
+    for n in (4, 16, 64, 256):
+        for tau in (0.0, 1e-3, 0.05, 1.0, 10.0):
+            assert rod_cost.time_step(n, tau) == rod.default_time_step(n, tau)
+
+
+def test_latch_rod_bounds_are_the_couplings():
+    from lamsa.cli import _latch
+    from lamsa.core import latch_rod
+
+    assert (_latch._ROD_CONTACT_STEPS_MAX, _latch._ROD_FREE_SPAN) == \
+        (latch_rod.MAX_ROD_STEPS, latch_rod.FREE_SPAN)
+
+
+def test_cost_grows_with_segments_tau_and_error_estimate():
+    assert rod_cost.run_cost(64, 1.0) < rod_cost.run_cost(128, 1.0)
+    assert rod_cost.run_cost(64, 0.1) < rod_cost.run_cost(64, 10.0)
+    assert rod_cost.run_cost(64, 1.0) < rod_cost.run_cost(64, 1.0, error_estimate=True)
+    assert rod_cost.run_cost(64, 1.0, flight=False) < rod_cost.run_cost(64, 1.0)
+    one = rod_cost.run_cost(32, 0.5, flight=False, error_estimate=True, latched=False)
+    assert rod_cost.map_cost(3, [0.5, 0.5], 32) > 6 * one
+
+
+def _cpu(f):
+    t0 = time.process_time()
+    r = f()
+    return time.process_time() - t0, r
+
+
+@pytest.mark.parametrize("n, steps", [(16, 20_000), (64, 20_000)])
+def test_estimate_bounds_measured_cpu_of_runs_without_lift_off(n, steps):
+    # tau = 10: the latch still holds at T <= 1, so the run takes every step to t_max (the
+    # model's worst case is then the actual work)
+    rod.nonlinear_jump(2.0, 10.0, 10.0, 0.1, n_segments=8, flight=False, t_max=0.01)  # compile
+    dt = rod.default_time_step(n, 10.0)
+    t_max = min(steps * dt, 1.0)
+    cpu, r = _cpu(lambda: rod.nonlinear_jump(2.0, 10.0, 10.0, 0.1, n_segments=n,
+                                             flight=False, t_max=t_max))
+    assert not r.jumped
+    est = rod_cost.run_cost(n, 10.0, flight=False, t_max=t_max)
+    assert cpu <= est
+    # within a factor 20: the constants are rounded up ~1.5-2x from the slowest step
+    # measured at load 11-12, and a quiet machine steps up to a few times faster still
+    assert est <= 20 * max(cpu, 1e-3)
+
+
+def test_estimate_bounds_a_run_that_lifts_off():
+    rod.nonlinear_jump(2.0, 10.0, 0.05, 0.1, n_segments=16, flight=False, t_max=0.01)
+    cpu, r = _cpu(lambda: rod.nonlinear_jump(2.0, 10.0, 0.05, 0.1, n_segments=32, flight=False,
+                                             error_estimate=True))
+    assert r.jumped
+    # lift-off comes long before t_max: the worst case over-estimates by ~20-80x here
+    assert cpu <= rod_cost.run_cost(32, 0.05, flight=False, error_estimate=True)
+
+
+def _refused(capsys, argv):
+    t0 = time.perf_counter()
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--max-cost" in err and "estimated at up to" in err
+    assert time.perf_counter() - t0 < 30  # refused before any work (generous: a loaded machine)
+    return err
+
+
+def test_nonlinear_refuses_a_costly_run(capsys):
+    err = _refused(capsys, ["nonlinear", "--curvature", "2", "--beta", "10", "--tau", "10",
+                            "--segments", "256"])
+    assert "5.22e+03 s" in err and "300 s" in err  # the estimate and the default limit
+
+
+def test_nonlinear_max_cost_lowers_the_limit(capsys):
+    err = _refused(capsys, ["nonlinear", "--curvature", "2", "--beta", "10", "--tau", "0.05",
+                            "--segments", "8", "--max-cost", "1"])
+    assert "--max-cost 1 s" in err
+
+
+def test_phase_nonlinear_refuses_a_costly_map(tmp_path, capsys):
+    out = tmp_path / "m.nc"
+    _refused(capsys, ["phase", "--model", "nonlinear", "--curvature", "0.05:6:128",
+                      "--tau", "0.005:0.5:128:log", "--beta", "10", "--damping", "0.1",
+                      "-o", str(out)])
+    assert not out.exists()
+    _refused(capsys, ["phase", "--model", "nonlinear", "--curvature", "1,2", "--tau", "1",
+                      "--beta", "10", "--damping", "0.1", "--segments", "32",
+                      "--max-cost", "1", "-o", str(out)])
+
+
+def test_phase_max_cost_only_with_the_nonlinear_model(tmp_path, capsys):
+    assert main(["phase", "--beta", "1", "--tau", "1", "--damping", "0", "--max-cost", "5",
+                 "-o", str(tmp_path / "p.nc")]) == 2
+    assert "--max-cost: only with --model nonlinear" in capsys.readouterr().err
+
+
+def test_latch_rod_refuses_a_costly_run(capsys):
+    _refused(capsys, ["latch", "--body", "rod", "--segments", "128"])
+    assert main(["latch", "--body", "shell", "--max-cost", "5"]) == 2
+
+
+def _accepted(argv):
+    args = build_parser().parse_args(argv)
+    if getattr(args, "_validate", None) is not None:
+        args._validate(args)
+
+
+def test_defaults_and_the_documented_map_are_accepted(tmp_path):
+    # docs/nonlinear.md: 64 x 64, K in [0.05, 6], tau in [0.005, 0.5] log, N = 64
+    _accepted(["phase", "--model", "nonlinear", "--curvature", "0.05:6:64",
+               "--tau", "0.005:0.5:64:log", "--beta", "10", "--damping", "0.1",
+               "-o", str(tmp_path / "m.nc")])
+    for tau in ("0", "1", "10"):  # the default N = 64 at every tau
+        _accepted(["nonlinear", "--curvature", "2", "--beta", "10", "--tau", tau])
+    from lamsa.cli._latch import _check_rod_cost
+
+    _check_rod_cost(build_parser().parse_args(["latch", "--body", "rod"]))
+
+
+def test_dask_progress_goes_to_stderr():
+    pytest.importorskip("rich")
+    from lamsa.sweep import _Progress
+
+    bar = _Progress(1, "x")
+    try:
+        assert bar._p.console.stderr
+    finally:
+        bar.close()
