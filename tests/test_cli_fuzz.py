@@ -170,7 +170,6 @@ _ROD_COST = st.sampled_from(["1", "5", "20"])
 FORCED = {
     ("phase", "max_cost"): (lambda argv: "nonlinear" in " ".join(argv), _ROD_COST),
     ("nonlinear", "max_cost"): (lambda argv: True, _ROD_COST),
-    ("latch", "max_cost"): (lambda argv: "rod" in " ".join(argv), _ROD_COST),
 }
 
 

@@ -1,5 +1,5 @@
 """The cost model of the non-linear rod (lamsa.core.rod_cost) and the --max-cost refusals of
-``lamsa nonlinear``, ``lamsa phase --model nonlinear`` and ``lamsa latch --body rod``."""
+``lamsa nonlinear`` and ``lamsa phase --model nonlinear``."""
 
 from __future__ import annotations
 
@@ -28,14 +28,6 @@ def test_time_step_rule_is_the_rods():
     for n in (4, 16, 64, 256):
         for tau in (0.0, 1e-3, 0.05, 1.0, 10.0):
             assert rod_cost.time_step(n, tau) == rod.default_time_step(n, tau)
-
-
-def test_latch_rod_bounds_are_the_couplings():
-    from lamsa.cli import _latch
-    from lamsa.core import latch_rod
-
-    assert (_latch._ROD_CONTACT_STEPS_MAX, _latch._ROD_FREE_SPAN) == \
-        (latch_rod.MAX_ROD_STEPS, latch_rod.FREE_SPAN)
 
 
 def test_cost_grows_with_segments_tau_and_error_estimate():
@@ -117,11 +109,6 @@ def test_phase_max_cost_only_with_the_nonlinear_model(tmp_path, capsys):
     assert "--max-cost: only with --model nonlinear" in capsys.readouterr().err
 
 
-def test_latch_rod_refuses_a_costly_run(capsys):
-    _refused(capsys, ["latch", "--body", "rod", "--segments", "128"])
-    assert main(["latch", "--body", "shell", "--max-cost", "5"]) == 2
-
-
 def _accepted(argv):
     args = build_parser().parse_args(argv)
     if getattr(args, "_validate", None) is not None:
@@ -135,9 +122,6 @@ def test_defaults_and_the_documented_map_are_accepted(tmp_path):
                "-o", str(tmp_path / "m.nc")])
     for tau in ("0", "1", "10"):  # the default N = 64 at every tau
         _accepted(["nonlinear", "--curvature", "2", "--beta", "10", "--tau", tau])
-    from lamsa.cli._latch import _check_rod_cost
-
-    _check_rod_cost(build_parser().parse_args(["latch", "--body", "rod"]))
 
 
 def test_dask_progress_goes_to_stderr():

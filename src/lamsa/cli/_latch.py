@@ -74,10 +74,6 @@ def register(sub) -> None:
     p.add_argument("--t-max", type=float, default=50.0,
                    help="give up after this time, (0, 100] (default 50)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--max-cost", type=float, default=None, metavar="SECONDS",
-                   help="--body rod: modelled CPU seconds the run may take, a worst case "
-                        "(default 300, in [1, 86400]): a larger run is refused before any "
-                        "work (docs/limits.md)")
     p.set_defaults(func=run)
 
 
@@ -90,44 +86,6 @@ def _check(flag, key, value):
         latch_limits.check(key, value)
     except (TypeError, ValueError) as exc:
         raise UserError(f"--{flag}: {exc}") from None
-
-
-#: prescribed-release rod runs after the coupled one (fitted, exponential, replay), each to
-#: at most 100 time units (lamsa.latch._rod_prescribed_jump)
-_ROD_PRESCRIBED_RUNS, _ROD_PRESCRIBED_T_MAX = 3, 100.0
-#: the coupled run's bounds (lamsa.core.latch_rod.MAX_ROD_STEPS, FREE_SPAN; not imported:
-#: numpy; tests/test_rod_cost.py checks them): contact-phase steps, free span after unlatching
-_ROD_CONTACT_STEPS_MAX, _ROD_FREE_SPAN = 600_000, 10.0
-
-
-def _check_rod_cost(args) -> None:
-    """--body rod: the coupled run to --t-max and the prescribed-release runs, each costed to
-    its end (lamsa.core.rod_cost), against --max-cost (pure Python, before any import)."""
-    from . import _limits as L
-
-    if args.max_cost is None:
-        limit = L.ROD_RUN_COST_MAX_S
-    elif not (1.0 <= args.max_cost <= L.ROD_RUN_COST_CEILING_S):  # also NaN
-        raise UserError(f"--max-cost must be in [1, {L.ROD_RUN_COST_CEILING_S:g}] s, got "
-                        f"{args.max_cost}")
-    else:
-        limit = args.max_cost
-    if args.body != "rod":
-        if args.max_cost is not None:
-            raise UserError("--max-cost: only with --body rod")
-        return
-    from lamsa.core.rod_cost import contact_steps, latched_cost, run_cost, step_cost
-
-    n = args.segments
-    coupled = min(contact_steps(n, 0.0, args.t_max),
-                  _ROD_CONTACT_STEPS_MAX + contact_steps(n, 0.0, _ROD_FREE_SPAN))
-    est = coupled * step_cost(n) + latched_cost(n) + _ROD_PRESCRIBED_RUNS * run_cost(
-        n, 0.0, flight=False, t_max=_ROD_PRESCRIBED_T_MAX)
-    if est > limit:
-        raise UserError(f"--segments x --t-max: the rod run is estimated at up to {est:.3g} s "
-                        f"of computing (every phase to its end), over the limit --max-cost "
-                        f"{limit:g} s (docs/limits.md); use fewer segments, a smaller "
-                        f"--t-max, or raise --max-cost")
 
 
 def validate(args) -> None:
@@ -158,7 +116,6 @@ def validate(args) -> None:
                         "speed means no motor)")
     if math.isinf(args.latch_mass) and args.latch_speed is None:
         raise UserError("--latch-mass inf (a prescribed path) needs --latch-speed")
-    _check_rod_cost(args)
     from lamsa.core.latch_limits import MAX_SAMPLES
 
     if args.t_max / args.dt > MAX_SAMPLES:
