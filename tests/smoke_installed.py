@@ -43,6 +43,8 @@ for module, extra, args in (("zarr", "zarr", ["-o", "x.zarr"]),
 res = subprocess.run([exe, "reproduce", "--quick", "--only", "si_phase_H0,si_stored_energy",
                       "-o", "smoke-figures"], capture_output=True, text=True)
 assert res.returncode == 0, res.stderr
-# two figures and the contact sheet index.html
-assert sorted(p.suffix for p in Path("smoke-figures").iterdir()) == [".html", ".png", ".png"]
+# two figures, the contact sheet index.html and the run's timings.json
+names = sorted(p.name for p in Path("smoke-figures").iterdir())
+assert sum(n.endswith(".png") for n in names) == 2, names
+assert "index.html" in names and "timings.json" in names, names
 print(f"lamsa {lamsa.__version__} installed and working: T_jump = {r.t_jump:.6f}")
