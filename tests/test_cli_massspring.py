@@ -49,3 +49,39 @@ def test_bad_input_is_one_line_exit_2(argv, match, capsys):
 def test_unknown_protocol_exit_2(capsys):
     # argparse usage errors: main() returns argparse's status 2 (no SystemExit, no traceback)
     assert main(["massspring", "--beta", "5", "--tau", "1", "--protocol", "quadratic"]) == 2
+
+
+# ---------------------------------------------------------- fuzz findings (issue 17)
+def _run_cli(argv, timeout=30):
+    """``lamsa massspring`` as a real process, killed after ``timeout`` s (the hangs were
+    minutes; a cold start with imports is ~1-3 s, more under load)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1] / "src"))
+    return subprocess.run([sys.executable, "-m", "lamsa.cli", "massspring", *argv],
+                          capture_output=True, text=True, timeout=timeout, env=env)
+
+
+@pytest.mark.parametrize("argv", [
+    ["--beta", "1e6", "--gamma", "1e6", "--tau", "1.549e-05"],
+    ["--protocol", "cosine", "--beta", "15", "--gamma", "2.792e5", "--tau", "15"],
+    ["--beta", "599", "--gamma", "599", "--tau", "0"],
+    ["--beta", "802", "--gamma", "802", "--tau", "0"],
+])
+def test_heavy_damping_answers_never_at_once(argv):
+    # hung (first two) or exited 1 "undecided ... T_max = 2000" (last two) before
+    p = _run_cli([*argv, "--json"])
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["jumped"] is False and "Traceback" not in p.stderr
+
+
+@pytest.mark.parametrize("tau", ["2.2250738585e-313", "1e-300", "9e-6"])
+def test_subnormal_or_tiny_tau_refused_with_range(tau):
+    # 2.2250738585e-313 hung (1/tau overflows); now refused while parsing
+    p = _run_cli(["--beta", "1", "--tau", tau])
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert "--tau" in p.stderr and "0 or [1e-05, 1000]" in p.stderr
+    assert p.stderr.strip().count("\n") == 0

@@ -164,3 +164,92 @@ def test_any_protocol_table_and_callable():
     c = jump(params, R.from_callable(lambda t: np.exp(-t / 0.5), tau=0.5), method="numerical")
     d = jump(params, R.exponential(0.5))
     assert c.T_jump == pytest.approx(d.T_jump, abs=1e-8)  # solve_ivp vs exact
+
+
+# ------------------------------------------------- over-damped certificate (issue 17)
+def _radau_max_z1(beta, gamma, protocol, T_end):
+    """max Z1 on [0, T_end] from solve_ivp (Radau: stiff at large Gamma) of SI
+    eq:massspring_Z1 written out here, independently of lamsa.core.massspring."""
+    from scipy.integrate import solve_ivp
+
+    zinf = 1.0 - 1.0 / beta
+
+    def rhs(t, y):
+        return [y[1], zinf * (1.0 - float(protocol.value(t))) - gamma * y[1] - y[0]]
+
+    stops = sorted({0.0, *[k for k in protocol.kinks if 0 < k < T_end], T_end})
+    y0, zmax, zlast = [0.0, 0.0], 0.0, 0.0
+    for a, b in zip(stops[:-1], stops[1:]):
+        sol = solve_ivp(rhs, (a, b), y0, method="Radau", rtol=1e-10, atol=1e-13,
+                        t_eval=np.linspace(a, b, 2001))
+        assert sol.success
+        zmax, zlast, y0 = max(zmax, float(sol.y[0].max())), float(sol.y[0, -1]), sol.y[:, -1]
+    return zmax, zlast
+
+
+@pytest.mark.parametrize("name,tau", [("step", 0.0), ("exponential", 0.7), ("linear", 2.0),
+                                      ("cosine", 3.0)])
+@pytest.mark.parametrize("beta,gamma", [(10.0, 2.0), (3.0, 5.0), (50.0, 40.0), (0.5, 3.0)])
+def test_overdamped_bound_against_solve_ivp(name, tau, beta, gamma):
+    from lamsa.core.massspring import overdamped_bound
+
+    p = MassSpringParams(beta, gamma, 0.1)
+    prot = R.get_protocol(name, tau)
+    bound = overdamped_bound(p)
+    # long enough for the slow mode (rate ~ 1/Gamma) to have decayed to ~e^-12
+    T_end = tau + 12.0 * max(gamma, 1.0)
+    zmax, zlast = _radau_max_z1(beta, gamma, prot, T_end)
+    # Radau at rtol 1e-10: the bound holds to its error
+    assert zmax <= bound + 1e-9
+    # and it is sharp (Z1 -> Z_inf for beta > 1, Z1(0) = 0 otherwise); Z1(T_end) is within
+    # ~e^-12 |Z_inf| (the slow mode) of Z_inf
+    assert zmax == pytest.approx(bound, abs=1e-4)
+    assert zlast == pytest.approx(p.asymptote, abs=1e-4)
+    r = jump(p, prot)
+    assert r.status == "never" and not r.jumped and r.margin == pytest.approx(p.target - bound)
+    assert math.isinf(r.T_certified)
+
+
+def test_overdamped_bound_is_refused_when_under_damped():
+    from lamsa.core.massspring import overdamped_bound
+
+    with pytest.raises(ValueError, match="gamma must be >= 2"):
+        overdamped_bound(MassSpringParams(5.0, 1.9, 0.1))
+
+
+def test_underdamped_near_critical_still_scans_and_jumps():
+    # just below Gamma = 2 the scan (not the bound) decides, consistently with solve_ivp
+    p = MassSpringParams(1e3, 1.99, 0.0)
+    a, b = jump(p, R.step()), jump(p, R.step(), method="numerical")
+    assert a.success and a.status == b.status
+
+
+@pytest.mark.parametrize("beta,gamma,name,tau", [
+    (1e6, 1e6, "exponential", 1.549e-05), (15.0, 2.792e5, "cosine", 15.0),
+    (599.0, 599.0, "step", 0.0), (802.0, 802.0, "step", 0.0),
+])
+def test_heavy_damping_fuzz_findings_are_certified_never(beta, gamma, name, tau):
+    # fuzz findings of issue 17 (hang, hang, "undecided" at T_max = 2000)
+    for method in ("exact", "numerical", "closed_form"):
+        r = jump(MassSpringParams(beta, gamma, 0.1), R.get_protocol(name, tau), method=method)
+        assert r.status == "never"
+
+
+@pytest.mark.parametrize("tau", [2.2250738585e-313, 1e-300, 9.9e-6, 1e3 * (1 + 1e-15)])
+@pytest.mark.parametrize("name", ["exponential", "linear", "cosine"])
+def test_tau_outside_range_is_refused(name, tau):
+    from lamsa.core import limits
+
+    with pytest.raises(ValueError, match=r"tau = .* outside the allowed range 0 or \[1e-05, 1000\]"):
+        jump(MassSpringParams(1.0, 0.1, 0.1), R.get_protocol(name, tau))
+    assert limits.MS_TAU_MIN == 1e-5
+
+
+@pytest.mark.parametrize("name", ["exponential", "linear", "cosine"])
+def test_tau_min_is_the_step_to_within_tau(name):
+    # at the smallest tau the release is a step: T_jump moves by O(tau) (tau/2 for linear)
+    from lamsa.core.limits import MS_TAU_MIN
+
+    p = MassSpringParams(10.0, 0.1, 0.1)
+    r0, r = jump(p, R.step()), jump(p, R.get_protocol(name, MS_TAU_MIN))
+    assert r.jumped and 0 < r.T_jump - r0.T_jump < 2 * MS_TAU_MIN

@@ -26,6 +26,7 @@ from lamsa.core.limits import (  # noqa: F401 - re-exported for the command modu
     MS_GAMMA_MAX,
     MS_MU_MAX,
     MS_TAU_MAX,
+    MS_TAU_MIN,
     RTOL_MAX,
     RTOL_MIN,
     TAU_MAX,

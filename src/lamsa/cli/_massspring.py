@@ -21,8 +21,11 @@ def register(sub) -> None:
                    help=f"damping Gamma in [0, {L.MS_GAMMA_MAX:g}] (default 0.1)")
     p.add_argument("--mu", type=real(0.0, L.MS_MU_MAX), default=0.1,
                    help=f"mass ratio m2/m1 in [0, {L.MS_MU_MAX:g}] (default 0.1)")
-    p.add_argument("--tau", type=real(0.0, L.MS_TAU_MAX), required=True,
-                   help=f"release time scale tau in [0, {L.MS_TAU_MAX:g}]")
+    p.add_argument("--tau", type=real(L.MS_TAU_MIN, L.MS_TAU_MAX, allow_zero=True,
+                                      reason="tau = 0 is the instantaneous release"),
+                   required=True,
+                   help=f"release time scale tau: 0 (instantaneous) or in "
+                        f"[{L.MS_TAU_MIN:g}, {L.MS_TAU_MAX:g}]")
     p.add_argument("--method", choices=("exact", "closed_form", "numerical"), default="exact",
                    help="solution used by the lift-off finder (default exact)")
     p.add_argument("--json", action="store_true", help="print one JSON object")

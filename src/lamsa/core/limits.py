@@ -19,7 +19,7 @@ __all__ = [
     "BETA_MIN", "BETA_MAX", "TAU_MIN", "TAU_MAX", "H_MAX",
     "RTOL_MIN", "RTOL_MAX", "T_RTOL_MIN", "T_RTOL_MAX", "TAU_RTOL_MIN", "TAU_RTOL_MAX",
     "BOUNDARY_TOL_MIN", "BOUNDARY_TOL_MAX",
-    "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MAX", "ROD_FLIGHT_STEPS_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX",
+    "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MAX", "ROD_FLIGHT_STEPS_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX", "MS_TAU_MIN",
     "SERIES_MODES_MAX", "ParameterTypeError",
     "check_real_scalar", "check_range", "check_shell_groups",
 ]
@@ -91,6 +91,12 @@ MS_BETA_MAX = 1e6
 MS_GAMMA_MAX = 1e6
 #: mass ratio m2/m1: above, the foot outweighs the body a million times (no meaningful jump)
 MS_MU_MAX = 1e6
+#: mass-spring release time, smallest non-zero (tau = 0 is the step): below, the linear
+#: release's closed form loses digits like eps/tau (T_jump off by 1e-8 at tau = 1e-8, by 0.12 at
+#: 1e-15) and a subnormal tau overflowed 1/tau into a hang (fuzz finding, tau = 2.2e-313); the
+#: release is then a step to within tau (T_jump moves by ~ tau/2): give tau = 0.  Same as the
+#: shell's TAU_MIN
+MS_TAU_MIN = 1e-5
 #: mass-spring release time: above, the release is quasi-static over > 150 natural periods (the
 #: certified scan costs ~ tau: 15 s at 1e3)
 MS_TAU_MAX = 1e3

@@ -45,6 +45,7 @@ __all__ = [
     "exact_response",
     "numerical_response",
     "jump",
+    "overdamped_bound",
     "METHODS",
     "GRAZE_TOL",
 ]
@@ -329,6 +330,34 @@ def _evaluator(params, protocol, method):
     raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
 
 
+def _release_in_unit_interval(protocol: ReleaseProtocol) -> bool:
+    """Whether 0 <= F(T)/F0 <= 1 for all T >= 0, as every solution here sees it.
+
+    True for the step, exponential, linear and cosine releases (SI eq:relaxation) and for
+    a table whose samples lie in [0, 1] (its piecewise-linear interpolant then does too);
+    False for a callable (its values are not known everywhere).
+    """
+    if protocol.kind in ("step", "exponential", "linear", "cosine"):
+        return True
+    if protocol.kind == "tabulated" and protocol.samples is not None:
+        fs = np.asarray(protocol.samples[1], dtype=float)
+        return bool(np.all((fs >= 0.0) & (fs <= 1.0)))
+    return False
+
+
+def overdamped_bound(params: MassSpringParams) -> float:
+    """sup over T of Z1(T) for Gamma >= 2 and any release with 0 <= F/F0 <= 1 (beyond the
+    paper; derivation in docs/protocols.md section 3): max(Z_inf, 0).
+
+    Z1 = Z_inf int_0^T h(T - s) (1 - F(s)/F0) ds with the impulse response h of
+    z'' + Gamma z' + z; for Gamma >= 2, h >= 0 and int_0^inf h = 1, so the integral lies in
+    [0, 1].  The bound is reached as T -> inf when F -> 0 (Z1 -> Z_inf).
+    """
+    if params.gamma < 2.0:
+        raise ValueError(f"gamma must be >= 2 (critically or over-damped), got {params.gamma!r}")
+    return max(params.asymptote, 0.0)
+
+
 def jump(
     params: MassSpringParams,
     protocol: ReleaseProtocol,
@@ -344,7 +373,10 @@ def jump(
     intervals whose bound reaches the target are bisected until they either clear it or
     hold a crossing (polished with brentq) or a maximum within GRAZE_TOL of it.
     "Never jumps" is certified once Z_inf (1 - F_c) + rho(T) + |Z_inf| int_T^inf |F - F_c|
-    stays below the target (docs/protocols.md).
+    stays below the target (docs/protocols.md).  For Gamma >= 2 (critically or over-damped)
+    and 0 <= F/F0 <= 1 it is certified at once, for all T and any method, by
+    :func:`overdamped_bound` (beyond the paper: the slow mode decays like 1/Gamma, so the
+    energy bound would need T ~ Gamma log(1/margin), past T_max; docs/protocols.md section 3).
 
     Parameters
     ----------
@@ -356,10 +388,22 @@ def jump(
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-    if math.isfinite(protocol.tau):
+    if protocol.kind in ("exponential", "linear", "cosine"):
+        limits.check_range("tau", protocol.tau, limits.MS_TAU_MIN, limits.MS_TAU_MAX,
+                           allow_zero=True, reason="tau = 0 is the instantaneous release")
+    elif math.isfinite(protocol.tau):
         limits.check_range("tau", protocol.tau, 0.0, limits.MS_TAU_MAX)
-    ev = _evaluator(params, protocol, method)
     zinf, target, gamma = params.asymptote, params.target, params.gamma
+    if gamma >= 2.0 and _release_in_unit_interval(protocol):
+        # critically or over-damped: exact bound for all T, no scan (overdamped_bound)
+        sup_z = overdamped_bound(params)
+        return MassSpringJump(
+            False, math.nan, math.nan, "never",
+            f"never jumps: Gamma = {gamma:g} >= 2 (critically or over-damped) and "
+            f"0 <= F/F0 <= 1, so Z1 <= max(Z_inf, 0) = {sup_z:.12g} < 1 + mu/beta = "
+            f"{target:.12g} for all T (non-negative impulse response of integral 1)",
+            method, params, protocol, math.inf, float(target - sup_z))
+    ev = _evaluator(params, protocol, method)
     A = abs(zinf)
     Fsup = protocol.sup_abs
     Fc = protocol.final_value
