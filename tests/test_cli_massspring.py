@@ -85,3 +85,15 @@ def test_subnormal_or_tiny_tau_refused_with_range(tau):
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert "--tau" in p.stderr and "0 or [1e-05, 1000]" in p.stderr
     assert p.stderr.strip().count("\n") == 0
+
+
+@pytest.mark.parametrize("argv", [
+    ["--beta", "176992.5", "--gamma", "1.4537", "--tau", "310.04"],
+    ["--beta", "437888.9", "--gamma", "0.01934", "--mu", "0", "--tau", "145.1",
+     "--method", "closed_form"],
+])
+def test_slow_release_small_margin_answers(argv):
+    # ran > 20 s (minutes) before: the scan's |Z1''| bound used sup |F| = 1 for ever, now
+    # the sup over each interval (F decays); fuzz findings of issue 17
+    p = _run_cli(argv)
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr

@@ -278,8 +278,22 @@ class _NumericalSolution:
         zinf, gamma = p.asymptote, p.gamma
         right = np.nextafter(start, math.inf)
 
+        tau = F.tau
+        if F.kind == "exponential":  # scalar fast paths (the array call dominated long runs)
+            def fval(t):
+                return math.exp(-max(t, 0.0) / tau)
+        elif F.kind == "linear":
+            def fval(t):
+                return min(max(1.0 - t / tau, 0.0), 1.0)
+        elif F.kind == "cosine":
+            def fval(t):
+                return 0.0 if t >= tau else math.cos(0.5 * math.pi * max(t, 0.0) / tau)
+        else:
+            def fval(t):
+                return float(F.value(t))
+
         def rhs(t, y):  # right limit of F at the segment start (the step's jump)
-            f = float(F.value(max(t, right)))
+            f = fval(max(t, right))
             return [y[1], zinf * (1.0 - f) - gamma * y[1] - y[0]]
 
         return rhs
@@ -302,11 +316,16 @@ class _NumericalSolution:
         if T.size:
             self.extend_to(float(np.max(T)))
         z, v = np.zeros_like(T), np.zeros_like(T)
-        for t0, t1, dense in self.segments:
-            m = (T >= t0) & (T <= t1)
-            if np.any(m):
-                y = dense(T[m])
-                z[m], v[m] = y[0], y[1]
+        if not self.segments:
+            return z, v
+        # the segment of each T by bisection (a loop over all segments made a long scan,
+        # ~ T/4 segments, quadratic: minutes for tau ~ 700; fuzz finding, issue 17)
+        starts = np.fromiter((seg[0] for seg in self.segments), float, len(self.segments))
+        idx = np.clip(np.searchsorted(starts, T, side="right") - 1, 0, len(starts) - 1)
+        for i in np.unique(idx):
+            m = idx == i
+            y = self.segments[i][2](T[m])
+            z[m], v[m] = y[0], y[1]
         return z, v
 
 
@@ -413,9 +432,15 @@ def jump(
     T_max = check_positive("T_max", T_max)
     c_rho = math.sqrt(1.0 + gamma * gamma)
 
-    def bound_M(z_a, v_a, width):
+    monotone = protocol.kind in ("step", "exponential", "linear", "cosine")
+
+    def bound_M(t_a, z_a, v_a, width):
+        # sup |F| on [t_a, t_a + width]: F(t_a) for the paper's non-increasing releases (a
+        # slow release then gets a bound that shrinks with F, not sup |F| = 1 for ever: with
+        # a small margin, tau ~ 300 took 1e6 intervals before), else sup |F| overall
+        f = min(Fsup, abs(float(protocol.value(t_a)))) if monotone else Fsup
         rho = math.hypot(z_a - zinf, v_a)
-        return A * Fsup + c_rho * (rho + A * Fsup * width)
+        return A * f + c_rho * (rho + A * f * width)
 
     def result(status, T_jump=math.nan, velocity=math.nan, msg="", T_cert=math.nan, margin=0.0):
         return MassSpringJump(
@@ -434,7 +459,7 @@ def jump(
                 return ("cross", ta)
             if h[i + 1] >= 0:
                 # one crossing only if Z1' > 0 throughout (|Z1''| <= M); else refine
-                M = bound_M(z[i], v[i], tb - ta)
+                M = bound_M(ta, z[i], v[i], tb - ta)
                 if v[i] - M * (tb - ta) > 0 or tb - ta < 1e-9 * max(1.0, tb):
                     return ("cross", brentq(lambda t: ev(np.array([t]))[0][0] - target, ta, tb,
                                             xtol=1e-15))
@@ -442,7 +467,7 @@ def jump(
                 if found is not None:
                     return found
                 continue
-            M = bound_M(z[i], v[i], tb - ta)
+            M = bound_M(ta, z[i], v[i], tb - ta)
             if max(h[i], h[i + 1]) + M * (tb - ta) ** 2 / 8.0 < 0:
                 continue
             if M * (tb - ta) ** 2 / 8.0 < GRAZE_TOL or depth > 60:
