@@ -596,6 +596,7 @@ class _Contact:
         self.q = lambda p: (p - mu) / (1.0 + mu * p)
         self.kw = body.k * body.w
         self.C = body.hold * body.tail_compliance
+        self._wsum = body.w.sum()
 
     # state: mass-spring [X, V, Wm, Wf, D]; shell [g(nd), v(nd), X, V, Wm, Wf, D]
     def split(self, y):
@@ -624,6 +625,8 @@ class _Contact:
         self.nfev += 1
         if self.nfev > MAX_RHS_EVALUATIONS:
             raise _Budget
+        if not self.ms:
+            return self._shell_rhs(y)
         f, _ = self.force(y)
         g, v, X, V = self.split(y)
         p = self.sl(X)
@@ -643,6 +646,27 @@ class _Contact:
         out[nd:2 * nd] = k * (f - g) - c * v
         out[2 * nd:] = (V, dV, Pm, Pf, hold * hold * c * float(self.b.w @ (v * v / k)))
         return out
+
+    def _shell_rhs(self, y):
+        """The shell's right-hand side of :meth:`rhs`, inlined (issue 20: ~1e5 calls per
+        latch run): the same operations in the same order as :meth:`force` and the generic
+        branch of :meth:`rhs`, so the same numbers (tests/test_reprospeed.py)."""
+        nd = self.nd
+        g = y[:nd]
+        v = y[nd:2 * nd]
+        X = y[2 * nd]
+        V = y[2 * nd + 1]
+        b = self.b
+        w, hold, k, c, mu = b.w, b.hold, b.k, b.c, self.mu
+        u_low = hold * (self._wsum - w @ g)
+        f = 1.0 - ((self.h(X) - self.y0) - u_low) / self.C
+        p = self.sl(X)
+        m = self.mot.force_at(V)
+        dV = self.gain * (f * ((p - mu) / (1.0 + mu * p)) + m)
+        return np.concatenate((v, k * (f - g) - c * v,
+                               (V, dV, hold * m * V,
+                                hold * mu * f * V * (1.0 + p * p) / (1.0 + mu * p),
+                                hold * hold * c * float(w @ (v * v / k)))))
 
     def body_state(self, y):
         """(u, u', velocity, acceleration, lift-off function, body energy)."""

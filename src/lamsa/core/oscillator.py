@@ -43,6 +43,9 @@ _SERIES_RADIUS = 0.5
 _SERIES_TERMS = 18  # |u| <= 1/3: the truncation error is below 1e-20 of the leading term
 # A callable protocol is replaced by its piecewise-linear interpolant on this many points.
 CALLABLE_SAMPLES = 4001
+# Pieces of a piecewise-linear forcing whose free responses are computed in one batch
+# (bounds the temporaries to ~_PIECE_CHUNK x modes complex numbers).
+_PIECE_CHUNK = 2048
 
 
 def oscillator_roots(k, c) -> tuple[np.ndarray, np.ndarray]:
@@ -162,10 +165,24 @@ def _piecewise_linear(ts, fs, k, c, T):
     ys = np.empty((npiece,) + k.shape)
     vs = np.empty((npiece,) + k.shape)
     ys[0], vs[0] = 1.0, 0.0
-    for i in range(npiece - 1):
-        ys[i + 1], vs[i + 1] = _propagate_linear(
-            ys[i], vs[i], fs[i], slopes[i], k, c, ts[i + 1] - ts[i]
-        )
+    # The free responses of all pieces are computed together, a chunk of pieces at a time
+    # (the elementwise formulas of _propagate_linear, batched over the pieces: the same
+    # numbers to rounding, tests/test_oscillator.py); only the cheap linear update runs
+    # piece by piece.  Issue 20: the latch's hand-over tables have thousands of pieces.
+    kk = np.asarray(k, dtype=float)
+    cc = np.broadcast_to(np.asarray(c, dtype=float), kk.shape)
+    yp_shift = cc / kk
+    ext = (1,) * kk.ndim
+    for lo in range(0, npiece - 1, _PIECE_CHUNK):
+        hi = min(lo + _PIECE_CHUNK, npiece - 1)
+        h = (ts[lo + 1:hi + 1] - ts[lo:hi]).reshape((-1,) + ext)
+        phi0, dphi0, phi1, dphi1 = free_response(kk[None], cc[None], h)
+        for j, i in enumerate(range(lo, hi)):
+            a, b = fs[i], slopes[i]
+            dy = ys[i] - (a - b * yp_shift)
+            dv = vs[i] - b
+            ys[i + 1] = a + b * (h[j] - yp_shift) + dy * phi0[j] + dv * phi1[j]
+            vs[i + 1] = b + dy * dphi0[j] + dv * dphi1[j]
     idx = np.clip(np.searchsorted(ts, T, side="right") - 1, 0, npiece - 1)  # T.shape
     s = T - ts[idx]
     # broadcast: piece quantities have shape T.shape + k.shape; move k axes first
