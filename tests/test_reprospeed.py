@@ -85,8 +85,13 @@ def test_inlined_shell_rhs_is_the_old_one(geometry):
     for _ in range(50):
         y = np.concatenate([1.0 + 0.1 * rng.standard_normal(2 * nd),
                             rng.uniform(0.0, 0.2, 2), rng.standard_normal(3)])
-        # the same operations in the same order: identical numbers
-        np.testing.assert_array_equal(cx.rhs(0.0, y), _old_shell_rhs(cx, 0.0, y))
+        old = _old_shell_rhs(cx, 0.0, y)
+        # the Python reference: the same operations in the same order, identical numbers
+        np.testing.assert_array_equal(cx._shell_rhs(y), old)
+        # the compiled one: the two 7-term modal sums in another order (numpy's dot vs a
+        # loop), so rounding differences of a few ulps, amplified at most by the
+        # cancellation in 1 - (h - u_low)/C: 1e-13 relative
+        np.testing.assert_allclose(cx.rhs(0.0, y), old, rtol=1e-13, atol=0)
 
 
 ZONE_POINTS = [(0.3, 0.05), (2.0, 0.1), (10.0, 1.0), (0.05, 0.01)]
@@ -134,3 +139,18 @@ def test_zone_points_equal_the_old_path(monkeypatch):
         # the contact ODE's rtol 1e-8 and the figure's colour resolution
         np.testing.assert_allclose(np.array(a[1:], float), np.array(b[1:], float),
                                    rtol=1e-10, equal_nan=True)
+
+
+def test_shell_forces_is_force_per_state():
+    from lamsa.core.latch import _Contact
+    from lamsa.latch import make_body, make_latch
+
+    rng = np.random.default_rng(4)
+    cx = _Contact(make_body("shell"), make_latch("parabolic", latch_radius=0.05))
+    nd = cx.nd
+    Y = np.concatenate([1.0 + 0.01 * rng.standard_normal((2 * nd, 40)),
+                        rng.uniform(0.0, 0.1, (2, 40)), np.zeros((3, 40))])
+    old = np.array([cx.force(Y[:, j])[0] for j in range(Y.shape[1])])
+    # w @ G (matrix product) vs w @ g per column: the 7-term sum may be ordered
+    # differently, a few ulps of the O(1) terms before the subtraction in f = 1 - ...
+    np.testing.assert_allclose(cx.shell_forces(Y), old, rtol=0, atol=1e-13)

@@ -597,6 +597,21 @@ class _Contact:
         self.kw = body.k * body.w
         self.C = body.hold * body.tail_compliance
         self._wsum = body.w.sum()
+        if not self.ms:
+            # the compiled right-hand side (issue 20; the same formulas as _shell_rhs)
+            from .latch_kernels import GEOMETRY_CODES, shell_rhs
+
+            geo, mot = self.geo, self.mot
+            mkind = (0 if mot.kind == "speed" else
+                     1 if mot.kind == "constant" or math.isinf(mot.speed) else 2)
+            self._kernel = shell_rhs
+            self._kargs = (
+                int(self.nd), np.ascontiguousarray(body.w, dtype=float),
+                np.ascontiguousarray(body.k, dtype=float), float(body.c), float(body.hold),
+                float(self._wsum), self.y0, float(self.C), float(self.gain), float(self.mu),
+                GEOMETRY_CODES[geo.kind], float(geo.runway), float(geo.radius),
+                float(geo.x_end), float(_XI_MAX * geo.radius), mkind, float(mot.force),
+                float(mot.speed))
 
     # state: mass-spring [X, V, Wm, Wf, D]; shell [g(nd), v(nd), X, V, Wm, Wf, D]
     def split(self, y):
@@ -626,7 +641,7 @@ class _Contact:
         if self.nfev > MAX_RHS_EVALUATIONS:
             raise _Budget
         if not self.ms:
-            return self._shell_rhs(y)
+            return self._kernel(y, *self._kargs)
         f, _ = self.force(y)
         g, v, X, V = self.split(y)
         p = self.sl(X)
@@ -647,10 +662,19 @@ class _Contact:
         out[2 * nd:] = (V, dV, Pm, Pf, hold * hold * c * float(self.b.w @ (v * v / k)))
         return out
 
+    def shell_forces(self, Y) -> np.ndarray:
+        """f of :meth:`force` (shell) at the states Y[:, j] (issue 20: the hand-over's fine
+        samples in one call; the same formula, tests/test_reprospeed.py)."""
+        nd, h = self.nd, self.h
+        yrel = np.array([h(X) for X in Y[2 * nd].tolist()]) - self.y0
+        u_low = self.b.hold * (self._wsum - self.b.w @ Y[:nd])
+        return 1.0 - (yrel - u_low) / self.C
+
     def _shell_rhs(self, y):
-        """The shell's right-hand side of :meth:`rhs`, inlined (issue 20: ~1e5 calls per
-        latch run): the same operations in the same order as :meth:`force` and the generic
-        branch of :meth:`rhs`, so the same numbers (tests/test_reprospeed.py)."""
+        """The shell's right-hand side, in Python: the same operations in the same order
+        as the generic branch of :meth:`rhs` before issue 20 (the reference of the compiled
+        :func:`lamsa.core.latch_kernels.shell_rhs` that :meth:`rhs` calls;
+        tests/test_reprospeed.py)."""
         nd = self.nd
         g = y[:nd]
         v = y[nd:2 * nd]
@@ -833,7 +857,7 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
             # f sampled finely for the hand-over of the quasi-static modes (docs/latch.md)
             nf = min(int(math.ceil((t_end - t) / _REPLAY_STEP)), MAX_STEPS)
             tf = np.linspace(t, t_end, nf + 1)
-            fine.extend((float(tt), cx.force(sol.sol(tt))[0]) for tt in tf[:-1])
+            fine.extend(zip(tf[:-1].tolist(), cx.shell_forces(sol.sol(tf[:-1])).tolist()))
         y = np.array(hit[2] if hit else sol.y[:, -1], dtype=float)
         t = t_end
         if hit is None:
