@@ -97,3 +97,10 @@ def test_slow_release_small_margin_answers(argv):
     # the sup over each interval (F decays); fuzz findings of issue 17
     p = _run_cli(argv)
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+
+
+def test_closed_form_exponential_late_times_answer():
+    # e^{-omega_0e T} of SI eq:solexp overflowed for Gamma T/2 > 709 (nan, then a hang)
+    p = _run_cli(["--beta", "2951.36", "--gamma", "0.94707", "--mu", "0", "--tau", "347.46",
+                  "--method", "closed_form"])
+    assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr

@@ -167,12 +167,15 @@ def _inner_exponential(T, tau, zinf, gamma, omega):
     Q = omega**2 + w0e**2  # = 1 - Gamma/tau + 1/tau^2 > 0 for Gamma < 2
     K = (gamma * Q + 2.0 * w0e) / (2.0 * omega)
     cs, sn = np.cos(omega * T), np.sin(omega * T)
-    ee = np.exp(-w0e * T)
-    G = ee - (1.0 - Q) * cs + K * sn
-    dG = -w0e * ee + (1.0 - Q) * omega * sn + K * omega * cs
+    # e^{-Gamma T/2} e^{-omega_0e T} = e^{-T/tau} taken as one exponential: as printed,
+    # e^{-omega_0e T} overflows for Gamma T/2 > 709 (inf * 0 = nan: the scan then hung,
+    # tau ~ 600, Gamma ~ 1; fuzz finding, issue 17)
     e = np.exp(-0.5 * gamma * T)
-    z = zinf * (1.0 - e * G / Q)
-    v = -zinf * e * (dG - 0.5 * gamma * G) / Q
+    eT = np.exp(-T / tau)
+    eG = eT + e * (-(1.0 - Q) * cs + K * sn)  # e^{-Gamma T/2} G
+    edG = -w0e * eT + e * ((1.0 - Q) * omega * sn + K * omega * cs)  # e^{-Gamma T/2} G'
+    z = zinf * (1.0 - eG / Q)
+    v = -zinf * (edG - 0.5 * gamma * eG) / Q
     return z, v
 
 
