@@ -36,7 +36,14 @@ import math
 import numpy as np
 from numba import njit
 
-from .rod_kernels import _drag_power, _forces, _tangents, _thomas, bending_energy_profiled
+from .rod_kernels import (
+    _drag_power,
+    _forces,
+    _kick_system,
+    _tangents,
+    _thomas,
+    bending_energy_profiled,
+)
 
 __all__ = ["integrate_latched", "EVENTS", "SERIES"]
 
@@ -158,6 +165,12 @@ def integrate_latched(x, z, vx, vz, m, ds, kappa, B, g, H, dt, ic, n_max, newton
     cxx = np.empty(n + 1)
     cxz = np.empty(n + 1)
     czz = np.empty(n + 1)
+    # implicit-drag factors of the second half kick (constant: H and dt do not change)
+    an_ = np.empty(n + 1)
+    at_ = np.empty(n + 1)
+    for j in range(n + 1):
+        an_[j] = 1.0 / (1.0 + 0.5 * dt * H[j])
+        at_[j] = 1.0 / (1.0 + 0.25 * dt * H[j])
     X = state[0]
     V = state[1]
     muc = state[2]
@@ -329,49 +342,8 @@ def integrate_latched(x, z, vx, vz, m, ds, kappa, B, g, H, dt, ic, n_max, newton
         pnew = min(pnew, _P_CAP)
         q_new = (pnew - mu) / (1.0 + mu * pnew)
         # ---- second half kick: implicit drag and motor, velocity constraints
-        for j in range(n + 1):
-            an = 1.0 / (1.0 + 0.5 * dt * H[j])
-            at = 1.0 / (1.0 + 0.25 * dt * H[j])
-            s = 0.5 * dt * w[j]
-            cxx[j] = s * (an + (at - an) * tx[j] * tx[j])
-            cxz[j] = s * (at - an) * tx[j] * tz[j]
-            czz[j] = s * (an + (at - an) * tz[j] * tz[j])
-            ux = vhx[j] + 0.5 * dt * w[j] * fx[j]
-            uz = vhz[j] + 0.5 * dt * w[j] * fz[j]
-            ut = ux * tx[j] + uz * tz[j]
-            vx[j] = an * ux + (at - an) * ut * tx[j]
-            vz[j] = an * uz + (at - an) * ut * tz[j]
-        for i in range(n):
-            dxe[i] = x[i + 1] - x[i]
-            dze[i] = z[i + 1] - z[i]
-        for i in range(n):
-            k = i + 1
-            dx_ = dxe[i]
-            dz_ = dze[i]
-            cl = dx_ * (cxx[i] * dx_ + cxz[i] * dz_) + dz_ * (cxz[i] * dx_ + czz[i] * dz_)
-            cr = dx_ * (cxx[i + 1] * dx_ + cxz[i + 1] * dz_) + dz_ * (cxz[i + 1] * dx_ + czz[i + 1] * dz_)
-            sb[k] = -(cl + cr)
-            if i < n - 1:
-                ex = dxe[i + 1]
-                ez = dze[i + 1]
-                sc[k] = dx_ * (cxx[i + 1] * ex + cxz[i + 1] * ez) + dz_ * (cxz[i + 1] * ex + czz[i + 1] * ez)
-            else:
-                sc[k] = -(dx_ * cxz[n] + dz_ * czz[n])
-            if i > 0:
-                ex = dxe[i - 1]
-                ez = dze[i - 1]
-                sa[k] = dx_ * (cxx[i] * ex + cxz[i] * ez) + dz_ * (cxz[i] * ex + czz[i] * ez)
-            else:
-                sa[k] = dx_ * cxz[0] + dz_ * czz[0]
-            rhs[k] = -(dx_ * (vx[i + 1] - vx[i]) + dz_ * (vz[i + 1] - vz[i]))
-        sb[0] = -czz[0]
-        sc[0] = cxz[0] * dxe[0] + czz[0] * dze[0]
-        rhs[0] = -vz[0]
-        sb[n + 1] = -czz[n]
-        sa[n + 1] = -(cxz[n] * dxe[n - 1] + czz[n] * dze[n - 1])
-        rhs[n + 1] = -vz[n]
-        sa[0] = 0.0
-        sc[n + 1] = 0.0
+        _kick_system(x, z, tx, tz, w, an_, at_, dt, vhx, vhz, fx, fz, True, n,
+                     cxx, cxz, czz, vx, vz, dxe, dze, sa, sb, sc, rhs)
         # the centre row  vz_c - p V = 0  and its column (symmetric: C is symmetric)
         for k in range(nc):
             col[k] = 0.0

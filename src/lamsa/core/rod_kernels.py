@@ -170,6 +170,65 @@ def _drag_power(vx, vz, m, tx, tz, H):
 
 
 @njit(cache=True, nogil=True)
+def _kick_system(x, z, tx, tz, w, an_, at_, dt, vhx, vhz, fx, fz, contact, n,
+                 cxx, cxz, czz, vx, vz, dxe, dze, sa, sb, sc, rhs):
+    """Second half kick of the RATTLE step: the drag-implicit predicted velocities
+    (``vx, vz``), the node matrices C_j and the tridiagonal system G C G^T (``sa, sb, sc``,
+    ``rhs``) of the velocity constraints (edge lengths; the two floor contacts when
+    ``contact``).  Shared by the free/contact rod (``integrate``) and the latched rod
+    (``lamsa.core.latch_rod``), which borders this system with its centre row.
+    Beyond the paper; derivation in docs/nonlinear.md."""
+    for j in range(n + 1):
+        an = an_[j]
+        at = at_[j]
+        s = 0.5 * dt * w[j]
+        cxx[j] = s * (an + (at - an) * tx[j] * tx[j])
+        cxz[j] = s * (at - an) * tx[j] * tz[j]
+        czz[j] = s * (an + (at - an) * tz[j] * tz[j])
+        ux = vhx[j] + 0.5 * dt * w[j] * fx[j]
+        uz = vhz[j] + 0.5 * dt * w[j] * fz[j]
+        # vt~ = A^{-1} u  (stored in vx, vz)
+        ut = ux * tx[j] + uz * tz[j]
+        vx[j] = an * ux + (at - an) * ut * tx[j]
+        vz[j] = an * uz + (at - an) * ut * tz[j]
+    for i in range(n):
+        dxe[i] = x[i + 1] - x[i]
+        dze[i] = z[i + 1] - z[i]
+    for i in range(n):
+        k = i + 1
+        dx_ = dxe[i]
+        dz_ = dze[i]
+        # d.C_j.d' helper inline
+        cl = dx_ * (cxx[i] * dx_ + cxz[i] * dz_) + dz_ * (cxz[i] * dx_ + czz[i] * dz_)
+        cr = dx_ * (cxx[i + 1] * dx_ + cxz[i + 1] * dz_) + dz_ * (cxz[i + 1] * dx_ + czz[i + 1] * dz_)
+        sb[k] = -(cl + cr)
+        if i < n - 1:
+            ex = dxe[i + 1]
+            ez = dze[i + 1]
+            sc[k] = dx_ * (cxx[i + 1] * ex + cxz[i + 1] * ez) + dz_ * (cxz[i + 1] * ex + czz[i + 1] * ez)
+        else:
+            sc[k] = -(dx_ * cxz[n] + dz_ * czz[n]) if contact else 0.0
+        if i > 0:
+            ex = dxe[i - 1]
+            ez = dze[i - 1]
+            sa[k] = dx_ * (cxx[i] * ex + cxz[i] * ez) + dz_ * (cxz[i] * ex + czz[i] * ez)
+        else:
+            sa[k] = (dx_ * cxz[0] + dz_ * czz[0]) if contact else 0.0
+        rhs[k] = -(dx_ * (vx[i + 1] - vx[i]) + dz_ * (vz[i + 1] - vz[i]))
+    if contact:
+        sb[0] = -czz[0]
+        sc[0] = cxz[0] * dxe[0] + czz[0] * dze[0]
+        rhs[0] = -vz[0]
+        sb[n + 1] = -czz[n]
+        sa[n + 1] = -(cxz[n] * dxe[n - 1] + czz[n] * dze[n - 1])
+        rhs[n + 1] = -vz[n]
+    else:
+        _free_end_rows(sa, sb, sc, rhs, n)
+    sa[0] = 0.0
+    sc[n + 1] = 0.0
+
+
+@njit(cache=True, nogil=True)
 def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contact,
               n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every, ledger=True, step0=0):
     """Advance the rod with RATTLE until a stop event or ``n_max`` steps.
@@ -400,54 +459,8 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         _forces(x, z, m, kappa, B, ds, g, f_new, ic, fx, fz)
         _tangents(x, z, tx, tz)
         # ---- second half kick: implicit drag, velocity constraints
-        for j in range(n + 1):
-            an = an_[j]
-            at = at_[j]
-            s = 0.5 * dt * w[j]
-            cxx[j] = s * (an + (at - an) * tx[j] * tx[j])
-            cxz[j] = s * (at - an) * tx[j] * tz[j]
-            czz[j] = s * (an + (at - an) * tz[j] * tz[j])
-            ux = vhx[j] + 0.5 * dt * w[j] * fx[j]
-            uz = vhz[j] + 0.5 * dt * w[j] * fz[j]
-            # vt~ = A^{-1} u  (stored in vx, vz)
-            ut = ux * tx[j] + uz * tz[j]
-            vx[j] = an * ux + (at - an) * ut * tx[j]
-            vz[j] = an * uz + (at - an) * ut * tz[j]
-        for i in range(n):
-            dxe[i] = x[i + 1] - x[i]
-            dze[i] = z[i + 1] - z[i]
-        for i in range(n):
-            k = i + 1
-            dx_ = dxe[i]
-            dz_ = dze[i]
-            # d.C_j.d' helper inline
-            cl = dx_ * (cxx[i] * dx_ + cxz[i] * dz_) + dz_ * (cxz[i] * dx_ + czz[i] * dz_)
-            cr = dx_ * (cxx[i + 1] * dx_ + cxz[i + 1] * dz_) + dz_ * (cxz[i + 1] * dx_ + czz[i + 1] * dz_)
-            sb[k] = -(cl + cr)
-            if i < n - 1:
-                ex = dxe[i + 1]
-                ez = dze[i + 1]
-                sc[k] = dx_ * (cxx[i + 1] * ex + cxz[i + 1] * ez) + dz_ * (cxz[i + 1] * ex + czz[i + 1] * ez)
-            else:
-                sc[k] = -(dx_ * cxz[n] + dz_ * czz[n]) if contact else 0.0
-            if i > 0:
-                ex = dxe[i - 1]
-                ez = dze[i - 1]
-                sa[k] = dx_ * (cxx[i] * ex + cxz[i] * ez) + dz_ * (cxz[i] * ex + czz[i] * ez)
-            else:
-                sa[k] = (dx_ * cxz[0] + dz_ * czz[0]) if contact else 0.0
-            rhs[k] = -(dx_ * (vx[i + 1] - vx[i]) + dz_ * (vz[i + 1] - vz[i]))
-        if contact:
-            sb[0] = -czz[0]
-            sc[0] = cxz[0] * dxe[0] + czz[0] * dze[0]
-            rhs[0] = -vz[0]
-            sb[n + 1] = -czz[n]
-            sa[n + 1] = -(cxz[n] * dxe[n - 1] + czz[n] * dze[n - 1])
-            rhs[n + 1] = -vz[n]
-        else:
-            _free_end_rows(sa, sb, sc, rhs, n)
-        sa[0] = 0.0
-        sc[n + 1] = 0.0
+        _kick_system(x, z, tx, tz, w, an_, at_, dt, vhx, vhz, fx, fz, contact, n,
+                     cxx, cxz, czz, vx, vz, dxe, dze, sa, sb, sc, rhs)
         _thomas(sa, sb, sc, rhs, dl)
         # v = vt~ - C G^T mu
         for j in range(n + 1):
