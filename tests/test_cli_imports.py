@@ -49,12 +49,23 @@ def test_jump_imports_no_scipy_optimize():
 
 
 def test_phase_netcdf_imports_no_xarray(tmp_path):
-    # a phase grid written to .nc needs numba (the column solver) and netCDF4 only: no
-    # xarray, and so none of the dask/pint/distributed that xarray imports while it
-    # builds and writes a Dataset (issue 20)
+    # a small phase grid written to .nc is solved point by point with jump() and needs
+    # netCDF4 only: no numba (its import and first cache load cost ~1 s), no xarray, and so
+    # none of the dask/pint/distributed that xarray imports while it builds and writes a
+    # Dataset (issue 20)
     rc, mods = modules_after("phase", "--beta", "1,10", "--tau", "0.01,0.1", "--damping",
                              "0.1", "-o", "x.nc", cwd=tmp_path)
     assert rc == 0 and (tmp_path / "x.nc").is_file()
+    bad = (set(HEAVY) - {"netCDF4"}) & mods
+    assert not bad, sorted(bad)
+
+
+def test_phase_column_grid_imports_numba_but_no_xarray(tmp_path):
+    # a grid over the small-grid limit (81 > 64 points) takes the column solver (numba)
+    rc, mods = modules_after("phase", "--beta", "1:10:9", "--tau", "0.05:0.5:9",
+                             "--damping", "0.1", "-o", "x.nc", cwd=tmp_path)
+    assert rc == 0 and (tmp_path / "x.nc").is_file()
+    assert "numba" in mods
     bad = (set(HEAVY) - {"numba", "netCDF4"}) & mods
     assert not bad, sorted(bad)
 

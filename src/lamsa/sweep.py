@@ -6,6 +6,12 @@ at once, solved column by column with the certified first-passage solver
 :func:`lamsa.core.shell.sweep_kernels.solve_column` (one modal sum S(T; tau, H)
 serves the whole beta column because R = 1/(2 beta) - F0(beta) S).
 
+Small grids (at most :data:`SMALL_GRID_POINTS` points, modelled at under
+:data:`SMALL_GRID_COST_S` s of CPU) are solved point by point with the numba-free
+:func:`lamsa.core.shell.jump.jump` instead, which spares the ~1 s numba costs to import and
+to load its caches (issue 20, cold start; docs/phase.md "Small grids"); a chunk with a
+point jump() cannot certify as tightly as the columns goes to the column solver.
+
 Execution: in-process (``scheduler=None``), a fresh ``LocalCluster``
 (``scheduler="local"``) or an existing cluster (``scheduler="tcp://host:port"``).
 Storage: ``.nc`` (netCDF, written atomically at the end) or ``.zarr`` (written block by
@@ -25,7 +31,6 @@ from typing import Callable, Iterable
 import numpy as np
 
 from lamsa.core.shell.jump import DEFAULT_RTOL
-from lamsa.core.shell.sweep_kernels import solve_column
 from lamsa.store import (
     BLOCK_VARIABLES,
     STORE_FORMAT,
@@ -37,7 +42,8 @@ from lamsa.store import (
 )
 
 __all__ = ["sweep", "sweep_arrays", "SweepArrays", "phase_diagram", "sweep_nonlinear", "solve_chunk", "open_sweep", "boundary",
-           "SweepError", "DEFAULT_TIMEOUT", "efficiency_curve_columns"]
+           "SweepError", "DEFAULT_TIMEOUT", "efficiency_curve_columns", "solve_chunk_points",
+           "small_grid_cost", "SMALL_GRID_POINTS", "SMALL_GRID_COST_S"]
 
 #: seconds any wait on dask.distributed may last before the sweep gives up (SweepError)
 DEFAULT_TIMEOUT = 60.0
@@ -119,6 +125,8 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
     the columns on a thread pool (the compiled kernels release the GIL); each column
     is solved exactly as with one thread, so the result does not depend on it.
     """
+    from lamsa.core.shell.sweep_kernels import solve_column
+
     beta = np.asarray(beta, dtype=float)
     taus = np.asarray(taus, dtype=float)
     delay = os.environ.get("LAMSA_FAULT_DELAY")  # fault injection for the test suite
@@ -153,6 +161,90 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
         out["certified"][:, k] = c.certified
         out["fallback"][:, k] = c.fallback
         out["n_modes"][k] = c.n_modes
+    w1 = math.sqrt(max(math.pi**4 - 0.25 * float(H) ** 2, 0.0))
+    out["t_jump_over_T1"] = out["t_jump"] * w1 / (2 * math.pi) if w1 > 0 else out["t_jump"] * np.nan
+    return out
+
+
+#: grids of at most this many points may be solved point by point with jump() (no numba)
+SMALL_GRID_POINTS = 64
+#: modelled CPU seconds of the point-by-point solves below which a grid takes that path:
+#: numba's import and the first load of its caches cost ~0.8-1 s of CPU on a 2-core machine
+#: (docs/phase.md "Small grids"), which the path spares
+SMALL_GRID_COST_S = 0.8
+#: the cost model of one jump() [s]: a fixed part and a part per mode (fitted to 120 random
+#: points beta 0.1-100, tau 1e-3-10, H 0-10 on a 2-core machine: 0.03-0.08 ms per mode,
+#: the medians of bins of the mode count; most points well under the model)
+_POINT_COST_S = 5e-3
+_POINT_COST_PER_MODE_S = 6e-5
+
+
+def small_grid_cost(beta, tau, damping, sign: int = -1, modes="converged",
+                    rtol: float = DEFAULT_RTOL) -> float:
+    """Modelled CPU seconds of solving the grid point by point with jump() (beyond the
+    paper; inf where the point path does not apply: more than :data:`SMALL_GRID_POINTS`
+    points, tau = 0 or over-damped modes, which the column solver handles with its own
+    fallbacks)."""
+    from lamsa.core.shell.jump import resolve_modes
+    from lamsa.core.shell.modal import ShellParameters
+
+    beta, tau, damping = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (beta, tau, damping))
+    if beta.size * tau.size * damping.size > SMALL_GRID_POINTS:
+        return math.inf
+    if np.any(tau == 0) or np.any(0.25 * damping**2 >= math.pi**4):
+        return math.inf
+    cost = 0.0
+    for H in damping:
+        for t in tau:
+            for b in beta:
+                n, _ = resolve_modes(ShellParameters(float(b), float(t), float(H), sign),
+                                     modes, rtol)
+                cost += _POINT_COST_S + _POINT_COST_PER_MODE_S * n
+    return cost
+
+
+def solve_chunk_points(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL,
+                       t_rtol=1e-6, threads: int = 1):
+    """:func:`solve_chunk` point by point with :func:`lamsa.core.shell.jump.jump` (beyond
+    the paper; no numba, for small grids).
+
+    Each point is accepted only if jump() certifies it and, for a lift-off, its certified
+    error bound on T_jump is within the column solver's target t_rtol max(T_jump, 1e-3);
+    otherwise the whole chunk is solved by :func:`solve_chunk` (the column solver), so the
+    ``certified`` flags are those the columns give.  Both solvers prove the same
+    statements for the full modal series, so jumped agrees and the T_jump brackets
+    overlap (tests/test_sweep_small.py).  ``fallback`` is False throughout (no column
+    point was handed to jump()); ``n_modes`` is the largest count jump() used in the
+    column; ``margin`` is jump()'s (as ``lamsa jump`` reports it).
+    """
+    from lamsa.core.shell.jump import jump
+
+    b_arr = np.asarray(beta, dtype=float)
+    t_arr = np.asarray(taus, dtype=float)
+    nb, nt = b_arr.size, t_arr.size
+    out = {
+        "jumped": np.zeros((nb, nt), bool),
+        "t_jump": np.full((nb, nt), np.nan),
+        "t_jump_error": np.full((nb, nt), np.nan),
+        "efficiency_percent": np.zeros((nb, nt)),
+        "margin": np.full((nb, nt), np.nan),
+        "certified": np.zeros((nb, nt), bool),
+        "fallback": np.zeros((nb, nt), bool),
+        "n_modes": np.zeros(nt, np.int64),
+    }
+    for k, tau in enumerate(t_arr):
+        for i, b in enumerate(b_arr):
+            r = jump(float(b), float(tau), float(H), sign, modes, rtol=rtol)
+            if not r.certified or (r.jumped and not r.t_jump_error
+                                   <= t_rtol * max(r.t_jump, 1e-3)):
+                return solve_chunk(beta, taus, H, sign, modes, rtol, t_rtol, threads)
+            out["jumped"][i, k] = r.jumped
+            out["t_jump"][i, k] = r.t_jump
+            out["t_jump_error"][i, k] = r.t_jump_error
+            out["efficiency_percent"][i, k] = r.efficiency_percent
+            out["margin"][i, k] = r.margin
+            out["certified"][i, k] = True
+            out["n_modes"][k] = max(out["n_modes"][k], r.n_modes)
     w1 = math.sqrt(max(math.pi**4 - 0.25 * float(H) ** 2, 0.0))
     out["t_jump_over_T1"] = out["t_jump"] * w1 / (2 * math.pi) if w1 > 0 else out["t_jump"] * np.nan
     return out
@@ -609,7 +701,8 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
           resume: bool = False, tau_block: int | None = None, progress: bool | None = None,
           max_chunks: int | None = None, threads: int | None = None,
           timeout: float = DEFAULT_TIMEOUT, dashboard: str | None = None,
-          on_message: Callable[[str], None] | None = None) -> xr.Dataset:
+          on_message: Callable[[str], None] | None = None, small_grid: bool = True,
+          ) -> xr.Dataset:
     """Phase diagram over the grid beta x tau x damping (beyond the paper; SI "Phase diagram").
 
     (:func:`sweep_arrays` takes the same arguments and returns the same content as plain
@@ -648,6 +741,10 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
         (e.g. ``127.0.0.1:8787``); default none.
     on_message : callable, optional
         Receives one-line notices (damaged blocks recomputed, coordinates repaired).
+    small_grid : bool
+        In-process, solve a small grid (:func:`small_grid_cost` under
+        :data:`SMALL_GRID_COST_S`) point by point with jump(), without numba
+        (:func:`solve_chunk_points`; default True); False: always the column solver.
 
     Returns
     -------
@@ -660,7 +757,8 @@ def sweep(beta, tau, damping, *, sign: int = -1, modes="converged", rtol: float 
         beta, tau, damping, sign=sign, modes=modes, rtol=rtol, t_rtol=t_rtol,
         scheduler=scheduler, client=client, output=output, overwrite=overwrite, resume=resume,
         tau_block=tau_block, progress=progress, max_chunks=max_chunks, threads=threads,
-        timeout=timeout, dashboard=dashboard, on_message=on_message).to_dataset()
+        timeout=timeout, dashboard=dashboard, on_message=on_message,
+        small_grid=small_grid).to_dataset()
 
 
 def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
@@ -669,7 +767,8 @@ def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
                  tau_block: int | None = None, progress: bool | None = None,
                  max_chunks: int | None = None, threads: int | None = None,
                  timeout: float = DEFAULT_TIMEOUT, dashboard: str | None = None,
-                 on_message: Callable[[str], None] | None = None) -> SweepArrays:
+                 on_message: Callable[[str], None] | None = None,
+                 small_grid: bool = True) -> SweepArrays:
     """:func:`sweep` as plain numpy arrays (:class:`SweepArrays`; beyond the paper).
 
     The same arguments, computation and output file as :func:`sweep`; xarray is imported
@@ -721,6 +820,12 @@ def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
         "axes_checksum": axes_checksum(beta, tau, damping, tau_block),
         "complete": 0,
     }
+    func = solve_chunk
+    if small_grid and scheduler is None and client is None and \
+            small_grid_cost(beta, tau, damping, sign, modes, rtol) <= SMALL_GRID_COST_S:
+        func = solve_chunk_points  # no numba (issue 20, cold start)
+        attrs["method"] = ("lamsa.core.shell.jump.jump point by point (a small grid); a "
+                           "chunk with a point it cannot certify as tightly: " + attrs["method"])
     grid = _skeleton(beta, tau, damping, attrs, tau_block)
     all_blocks = blocks(damping.size, tau.size, tau_block)
     group = store_at = None
@@ -746,7 +851,7 @@ def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
         threads = (os.cpu_count() or 1) if (scheduler is None and client is None) else 1
     tasks = [(beta, tau[a:b], float(damping[h]), sign, modes, rtol, t_rtol, int(threads))
              for h, a, b in todo]
-    for i, res in run_tasks(solve_chunk, tasks, scheduler, client, progress, "phase diagram",
+    for i, res in run_tasks(func, tasks, scheduler, client, progress, "phase diagram",
                             timeout=timeout, dashboard=dashboard):
         h, a, b = todo[i]
         k = a // tau_block
@@ -861,6 +966,7 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
     """
     from lamsa.core import limits
     from lamsa.core.shell.asymptotics import tau_boundary as tau_asym
+    from lamsa.core.shell.sweep_kernels import solve_column
 
     beta = np.atleast_1d(np.asarray(beta, dtype=float))
     tol = limits.check_range("tol", tol, limits.BOUNDARY_TOL_MIN, limits.BOUNDARY_TOL_MAX)
