@@ -7,6 +7,11 @@ computation in-process (already imported), so the ratios say how much of the who
 is fixed cost.  Goals (issue 20, quiet machine): jump < 0.5 s, a 2 x 2 phase grid < 1 s, the
 512 x 512 slice beta 0.2-30, tau 1e-3-3 (log), H = 0.1 < 2 s.
 
+The small-grid path (a grid of at most 64 points solved point by point with the numba-free
+``jump()``, ``lamsa.sweep.solve_chunk_points``) is compared with the column path it replaces
+(``sweep_arrays(..., small_grid=False)``: numba's import and cache load plus the columns),
+both as fresh processes in the same run, and the before/after ratio printed.
+
 Usage: ``python benchmarks/bench_cold_start.py [--quick] [--before SRC]`` (``--quick`` skips
 the 512 x 512 slice; ``--before SRC`` also runs each command with ``PYTHONPATH=SRC``, e.g. a
 checkout of the code before issue 20, and prints the before/after CPU ratio).  A loaded
@@ -115,6 +120,25 @@ def main() -> None:
             if env_before is not None:
                 bw, bc = best(["-m", "lamsa.cli", *args], d, clean, env_before)
                 print(f"{'  before':16s} {bw:9.3f} {bc:8.3f}   CPU before/after: {bc / c:.2f}x")
+        print()
+        print("small grids: point by point with jump() vs the column path (fresh processes)")
+        print(f"{'grid':24s} {'columns wall/cpu [s]':>21s} {'points wall/cpu [s]':>20s} "
+              f"{'ratio wall':>10s} {'ratio cpu':>9s}")
+        for label, grid in SMALL_GRIDS:
+            col = best(["-c", SMALL_PROBE.format(grid=grid, small=False)], d, ("s.nc",))
+            pts = best(["-c", SMALL_PROBE.format(grid=grid, small=True)], d, ("s.nc",))
+            print(f"{label:24s} {col[0]:10.3f} {col[1]:10.3f} {pts[0]:9.3f} {pts[1]:10.3f} "
+                  f"{col[0] / pts[0]:10.2f} {col[1] / pts[1]:9.2f}")
+
+
+#: a fresh process that sweeps one grid to s.nc by the column path or the small-grid path
+SMALL_PROBE = ("from lamsa.sweep import sweep_arrays; "
+               "sweep_arrays(*{grid}, output='s.nc', progress=False, small_grid={small})")
+SMALL_GRIDS = [
+    ("2 x 2 (the goal's grid)", "([1.0, 10.0], [0.01, 0.1], [0.1])"),
+    ("4 x 4, tau 0.05-1", "([0.5, 2.0, 8.0, 30.0], [0.05, 0.2, 0.5, 1.0], [0.1])"),
+    ("2 x 2 x 2 H, tau 0.3-1", "([1.0, 10.0], [0.3, 1.0], [0.0, 0.1])"),
+]
 
 
 if __name__ == "__main__":

@@ -176,6 +176,11 @@ SMALL_GRID_COST_S = 0.8
 #: points beta 0.1-100, tau 1e-3-10, H 0-10 on a 2-core machine: 0.03-0.08 ms per mode,
 #: the medians of bins of the mode count; most points well under the model)
 _POINT_COST_S = 5e-3
+#: jump()'s certified T_jump bound is accepted up to this many times t_rtol max(T_jump, 1e-3):
+#: the column solver's own brackets are a target, not a bound, of that width (on 4374 lift-offs
+#: of beta 0.1-50 x tau 2e-3-3 x H 0, 0.1, 1 at t_rtol 1e-6: median 0.97, 90th percentile
+#: 1.75, 99th 4.4 times it, 34 % above 1); jump()'s bound is usually the smaller of the two
+T_RTOL_SLACK = 4.0
 _POINT_COST_PER_MODE_S = 6e-5
 
 
@@ -209,7 +214,8 @@ def solve_chunk_points(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_R
     the paper; no numba, for small grids).
 
     Each point is accepted only if jump() certifies it and, for a lift-off, its certified
-    error bound on T_jump is within the column solver's target t_rtol max(T_jump, 1e-3);
+    error bound on T_jump is within :data:`T_RTOL_SLACK` times the column solver's target
+    t_rtol max(T_jump, 1e-3) (the columns' own brackets reach that, see there);
     otherwise the whole chunk is solved by :func:`solve_chunk` (the column solver), so the
     ``certified`` flags are those the columns give.  Both solvers prove the same
     statements for the full modal series, so jumped agrees and the T_jump brackets
@@ -236,7 +242,7 @@ def solve_chunk_points(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_R
         for i, b in enumerate(b_arr):
             r = jump(float(b), float(tau), float(H), sign, modes, rtol=rtol)
             if not r.certified or (r.jumped and not r.t_jump_error
-                                   <= t_rtol * max(r.t_jump, 1e-3)):
+                                   <= T_RTOL_SLACK * t_rtol * max(r.t_jump, 1e-3)):
                 return solve_chunk(beta, taus, H, sign, modes, rtol, t_rtol, threads)
             out["jumped"][i, k] = r.jumped
             out["t_jump"][i, k] = r.t_jump
