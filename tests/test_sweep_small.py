@@ -102,8 +102,11 @@ def test_small_grid_cost_limits():
     assert small_grid_cost([1.0], [0.0], [0.1]) == math.inf  # tau = 0: the column's fallback
     assert small_grid_cost([1.0], [0.1], [20.0]) == math.inf  # over-damped first mode
     # many modes (tau 1e-3: ~6000 each) price a 16-point grid over the budget
-    assert small_grid_cost(np.linspace(1, 2, 4), np.geomspace(1e-3, 2e-3, 4), [0.1]) \
-        > SMALL_GRID_COST_S
+    full = small_grid_cost(np.linspace(1, 2, 4), np.geomspace(1e-3, 2e-3, 4), [0.1])
+    assert full > SMALL_GRID_COST_S
+    part = small_grid_cost(np.linspace(1, 2, 4), np.geomspace(1e-3, 2e-3, 4), [0.1],
+                           stop_above=SMALL_GRID_COST_S)
+    assert SMALL_GRID_COST_S < part < full  # stopped counting once over the budget
 
 
 def test_sweep_small_grid_equals_column_sweep(tmp_path):

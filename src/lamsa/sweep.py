@@ -185,11 +185,12 @@ _POINT_COST_PER_MODE_S = 6e-5
 
 
 def small_grid_cost(beta, tau, damping, sign: int = -1, modes="converged",
-                    rtol: float = DEFAULT_RTOL) -> float:
+                    rtol: float = DEFAULT_RTOL, stop_above: float = math.inf) -> float:
     """Modelled CPU seconds of solving the grid point by point with jump() (beyond the
     paper; inf where the point path does not apply: more than :data:`SMALL_GRID_POINTS`
     points, tau = 0 or over-damped modes, which the column solver handles with its own
-    fallbacks)."""
+    fallbacks).  The count stops once it exceeds ``stop_above`` (each point's mode count
+    costs ~1-6 ms to find), returning that partial sum."""
     from lamsa.core.shell.jump import resolve_modes
     from lamsa.core.shell.modal import ShellParameters
 
@@ -205,6 +206,8 @@ def small_grid_cost(beta, tau, damping, sign: int = -1, modes="converged",
                 n, _ = resolve_modes(ShellParameters(float(b), float(t), float(H), sign),
                                      modes, rtol)
                 cost += _POINT_COST_S + _POINT_COST_PER_MODE_S * n
+                if cost > stop_above:
+                    return cost
     return cost
 
 
@@ -828,7 +831,8 @@ def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
     }
     func = solve_chunk
     if small_grid and scheduler is None and client is None and \
-            small_grid_cost(beta, tau, damping, sign, modes, rtol) <= SMALL_GRID_COST_S:
+            small_grid_cost(beta, tau, damping, sign, modes, rtol,
+                            stop_above=SMALL_GRID_COST_S) <= SMALL_GRID_COST_S:
         func = solve_chunk_points  # no numba (issue 20, cold start)
         attrs["method"] = ("lamsa.core.shell.jump.jump point by point (a small grid); a "
                            "chunk with a point it cannot certify as tightly: " + attrs["method"])
