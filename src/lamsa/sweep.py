@@ -963,8 +963,11 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
 
     Scans ``n_scan`` log-spaced tau in [tau_min, tau_max] (each scan point one column,
     all beta at once), then bisects every change of ``jumped`` to relative width
-    ``tol``.  Intervals narrower than the scan spacing can be missed (the spacing is
-    reported).  Compare with SI eq:tauboundary, tau = 24 beta/pi^3.
+    ``tol``; a bisection point the compiled march cannot settle (a graze within its
+    truncation band) is replaced by the quarter points of the bracket before
+    :func:`lamsa.core.shell.jump.jump` is asked.  Intervals narrower than the scan
+    spacing can be missed (the spacing is reported).  Compare with SI eq:tauboundary,
+    tau = 24 beta/pi^3.
 
     Returns
     -------
@@ -990,6 +993,28 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
     def jumped_at(tau, betas):
         return solve_column(float(tau), float(H), betas, sign, modes, rtol=rtol).jumped
 
+    # the compiled march settles a point in milliseconds; what it leaves open (a graze
+    # within its truncation band) jump() settles in seconds (H = 0: ~1e5 evaluations of
+    # the undamped series, often still uncertified).  Such a graze is a single tau right
+    # at the boundary, so the bisection steps to another point of its bracket instead
+    # (docs/phase.md, "Boundary bisection"); jump() only where three points are all open
+    kernel_only = H * H / 4.0 < math.pi**4  # over-damped: the march never applies
+
+    def decided_at(tau, b):
+        c = solve_column(float(tau), float(H), np.array([b]), sign, modes, rtol=rtol,
+                         _finish=False)
+        return None if c.fallback[0] else bool(c.jumped[0])
+
+    def bisect_step(lo, hi, b):
+        for w in ((0.5, 0.25, 0.75) if kernel_only else ()):
+            # (the midpoint as before, so a bracket the march settles bisects bit for bit)
+            mid = math.sqrt(lo * hi) if w == 0.5 else lo ** (1.0 - w) * hi**w
+            out = decided_at(mid, b)
+            if out is not None:
+                return mid, out
+        mid = math.sqrt(lo * hi)
+        return mid, bool(jumped_at(mid, np.array([b]))[0])
+
     while True:
         grid = np.geomspace(tau_min, tau_max, n_scan)
         J = np.stack([jumped_at(t, beta) for t in grid], axis=1)  # (beta, tau)
@@ -1005,8 +1030,8 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
                 lo, hi = grid[k], grid[k + 1]
                 j_lo = row[k]
                 while hi - lo > tol * lo:
-                    mid = math.sqrt(lo * hi)
-                    if jumped_at(mid, np.array([b]))[0] == j_lo:
+                    mid, out = bisect_step(lo, hi, b)
+                    if out == j_lo:
                         lo = mid
                     else:
                         hi = mid

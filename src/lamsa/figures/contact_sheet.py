@@ -80,8 +80,8 @@ CHANGES = {
     "fig2a_phase_regions":
         "Region edges are the certified boundary curve (lamsa boundary: a scan, then every "
         "change of outcome bisected), not grid cells. Colours of H from the one colour "
-        "function h_color(H), shared with Fig. 2B and Fig. 4. Quick mode: H = 0.1, 0.5, 1 "
-        "(the H = 0 boundary costs ten times more); full mode adds H = 0.",
+        "function h_color(H), shared with Fig. 2B and Fig. 4. Quick mode: the same four H "
+        "and the same boundaries, at 14 β (full: 47) to a relative 3e-3 (full: 1e-3).",
     "fig2b_phase_boundaries":
         "Both estimates of β_crit are drawn (the asymptotic 0.186 and the first estimate "
         "5/48), with the asymptote 24β/π³. Colours: h_color(H), as Fig. 2A.",

@@ -10,7 +10,6 @@ from . import register
 
 FIG2_DAMPING = (0.0, 0.1, 0.5, 1.0)
 FIG2B_DAMPING = (0.0, 0.1, 1.0)
-FIG2A_DAMPING_QUICK = (0.1, 0.5, 1.0)
 
 
 def _save(fig, outdir: Path, name: str) -> Path:
@@ -37,12 +36,12 @@ def fig2a(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.plotting.phase import plot_jump_regions
     from lamsa.sweep import boundary
 
-    # quick mode leaves out H = 0 (its boundary at large tau needs ~30 undamped periods
-    # per solve, ten times the cost of the damped ones); every H keeps its colour
-    Hs = FIG2A_DAMPING_QUICK if quick else FIG2_DAMPING
+    # every H in both modes: the H = 0 boundary is as cheap as the damped ones since the
+    # bisection steps around the single grazing tau the compiled march leaves open
+    # (lamsa.sweep.boundary), instead of handing it to jump() (seconds per point)
     beta = _fig2a_beta(quick)
     res = {H: boundary(beta, H, n_scan=24 if quick else 60, tol=3e-3 if quick else 1e-3)
-           for H in Hs}
+           for H in FIG2_DAMPING}
     fig, _ = plot_jump_regions(res, beta_range=(0.0, 10.0))
     return [_save(fig, Path(outdir), "fig2a_phase_regions")]
 

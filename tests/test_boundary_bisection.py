@@ -1,0 +1,90 @@
+"""lamsa.sweep.boundary at H = 0: the bisection steps around the grazing tau the compiled
+march cannot settle, instead of handing it to jump() (docs/phase.md, "Boundary
+bisection"), and every bracket is confirmed by jump(), a separately written solver.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import lamsa.core.shell.sweep_kernels as sk
+from lamsa.core.shell.jump import jump
+from lamsa.figures.phase import _fig2a_beta
+from lamsa.sweep import boundary
+
+QUICK_TOL = 3e-3  # the quick Fig. 2A setting (lamsa.figures.phase.fig2a)
+
+
+@pytest.fixture(scope="module")
+def h0_quick():
+    """Fig. 2A's quick H = 0 boundary, with jump() forbidden: on this grid the bisection
+    used to hand two grazing points (beta = 4.86 and 10) to jump(), 10 s of CPU."""
+    orig = sk.jump
+
+    def forbidden(*a, **k):
+        raise AssertionError(f"jump() called at {a[:3]}")
+
+    sk.jump = forbidden
+    try:
+        return boundary(_fig2a_beta(True), 0.0, n_scan=24, tol=QUICK_TOL)
+    finally:
+        sk.jump = orig
+
+
+def _check_bracket(res, i):
+    """jump() (its own brentq scan and certificates) puts the boundary within the reported
+    tolerance: a certified jump at lo (1 - tol), a certified no-jump at lo (1 + tol), and
+    a lift-off at lo itself.  That one may be a graze jump() cannot certify (R touching 0
+    at the very edge of the region: at beta = 0.73 its margin is 8e-8), so only its
+    outcome is compared."""
+    b, lo, tol, H = res["beta"][i], res["tau_boundary"][i], res["tolerance"], res["damping"]
+    assert jump(b, lo, H).jumped, (b, lo)
+    below, above = jump(b, lo * (1 - tol), H), jump(b, lo * (1 + tol), H)
+    assert below.jumped and below.certified, (b, lo * (1 - tol))
+    assert not above.jumped and above.certified, (b, lo * (1 + tol))
+
+
+def test_h0_boundary_needs_no_jump_fallback(h0_quick):
+    top = np.array(h0_quick["tau_boundary"])
+    assert math.isnan(top[0])  # beta = 0.15 < beta_crit: no jump at any scanned tau
+    assert np.all(np.diff(top[1:]) > 0)
+    # the asymptote 24 beta/pi^3 holds at large beta for H = 0 (docs/phase.md: 1 % at
+    # beta = 10); 3 % leaves room for the 9 % at beta = 1 growing to 1 % at 10
+    asym = np.array(h0_quick["tau_asymptotic"])
+    assert abs(top[-1] / asym[-1] - 1) < 0.03
+
+
+@pytest.mark.parametrize("i", [4, 9])  # beta = 0.53 and 4.86 (the latter a former graze)
+def test_h0_bracket_confirmed_by_jump(h0_quick, i):
+    _check_bracket(h0_quick, i)
+
+
+@pytest.mark.slow
+def test_h0_every_bracket_confirmed_by_jump(h0_quick):
+    for i in range(1, len(h0_quick["beta"])):  # 15-60 s of jump() near grazes (load 1-8)
+        if i not in (4, 9):  # those run by default
+            _check_bracket(h0_quick, i)
+
+
+def test_damped_boundary_unchanged_by_the_step_rule():
+    # H > 0: the march settles every bisection point, so the quarter points are never
+    # tried and the result is the plain geometric bisection's, written out here
+    beta = np.array([0.5, 3.0])
+    res = boundary(beta, 0.1, n_scan=12, tol=1e-2)
+    grid = np.geomspace(1e-3, 3.0 * 24 * beta.max() / math.pi**3, 12)  # boundary()'s scan
+    assert res["scan_ratio"] == pytest.approx(grid[1] / grid[0], rel=1e-12)  # the same grid
+    for i, b in enumerate(beta):
+        row = [bool(sk.solve_column(t, 0.1, np.array([b])).jumped[0]) for t in grid]
+        assert not row[-1]
+        k = max(k for k in range(11) if row[k] and not row[k + 1])
+        lo, hi = grid[k], grid[k + 1]
+        while hi - lo > 1e-2 * lo:
+            mid = math.sqrt(lo * hi)
+            if sk.solve_column(mid, 0.1, np.array([b])).jumped[0]:
+                lo = mid
+            else:
+                hi = mid
+        assert res["tau_boundary"][i] == lo
