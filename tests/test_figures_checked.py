@@ -27,7 +27,7 @@ from lamsa.plotting.colors import h_color, h_colors  # noqa: E402
 CHEAP = {
     "release_beta10_tau0.01_H0.1", "fig2b_phase_boundaries", "si_phase_H0", "si_phase_H001",
     "si_release_protocols", "si_airborne_fit", "nonlinear_filmstrip", "latch_force_fit",
-    "elastica_shapes",
+    "elastica_shapes", "linear_validity",
 }
 
 

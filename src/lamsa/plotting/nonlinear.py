@@ -194,19 +194,19 @@ def plot_linear_validity(ds, markers=(), ax=None, levels=VALIDITY_LEVELS):
     for m in markers:
         k, t, label = float(m["K"]), m.get("tau"), str(m["label"])
         if k > kmax:
-            ax.annotate(f"{label}: K = {k:.3g}, beyond the map \u2192", xy=(0.99, 0.97 - 0.06 * edge),
+            ax.annotate(f"{label}: $K = {k:.3g}$, beyond the map \u2192", xy=(0.99, 0.97 - 0.06 * edge),
                         xycoords="axes fraction", ha="right", va="top", fontsize=8,
                         bbox=dict(boxstyle="round", fc="w", ec="0.5", alpha=0.8))
             edge += 1
         elif t is None:
-            ax.axvline(k, color="k", ls="--", lw=1.2)
-            ax.text(k, 0.02, f" {label}: K = {k:.3g} (no \u03c4 given) ", rotation=90,
+            ax.axvline(k, color="k", ls="--", lw=1.2, gid="direct-label")  # text beside it
+            ax.text(k, 0.02, f" {label}: $K = {k:.3g}$ (no $\\tau$ given) ", rotation=90,
                     transform=ax.get_xaxis_transform(), ha="right", va="bottom", fontsize=8,
                     bbox=dict(boxstyle="round", fc="w", ec="none", alpha=0.7))
         else:
-            ax.plot([k], [t], "k*", ms=10)
+            ax.plot([k], [t], "k*", ms=10, gid="direct-label")  # annotated next to it
             ax.annotate(label, (k, t), textcoords="offset points", xytext=(4, 4), fontsize=8)
     beta, H = ds.attrs.get("beta"), ds.attrs.get("damping")
-    ax.set_title(f"linear theory vs non-linear rod, \u03b2 = {beta:g}, H = {H:g}, "
-                 f"N = {ds.attrs.get('n_segments')} (grey: no linear jump)", fontsize=9)
+    ax.set_title(rf"linear theory vs non-linear rod, $\beta = {beta:g}$, $H = {H:g}$, "
+                 rf"$N = {ds.attrs.get('n_segments')}$ (grey: no linear jump)", fontsize=9)
     return fig, ax
