@@ -103,6 +103,24 @@ def test_wrong_h_colour_and_plain_symbols_are_flagged():
     plt.close(fig)
 
 
+def test_unicode_greek_plain_h_and_latex_labels_are_flagged():
+    fig, ax = _fig()
+    ax.plot([0, 1], [0, 1], label="exponential, \u03b2=1")  # the protocol legend before
+    ax.legend()
+    ax.set_title("Latch-release protocols (SI eq:relaxation), H = 2")
+    problems = check_figure(fig)
+    assert any("symbol '\u03b2' outside mathtext" in p for p in problems)
+    assert any("symbol 'H = 2' outside mathtext" in p for p in problems)
+    assert any("LaTeX label" in p for p in problems)
+    plt.close(fig)
+    fig, ax = _fig()  # the same in mathtext passes
+    ax.plot([0, 1], [0, 1], label=r"exponential, $\beta=1$")
+    ax.legend()
+    ax.set_title(r"Latch-release protocols, $H = 2$, $T_1 = 2\pi/\omega_1$")
+    assert check_figure(fig) == []
+    plt.close(fig)
+
+
 # -- one colour per H -----------------------------------------------------------------------
 
 def test_h_colour_is_a_function_of_h_alone():

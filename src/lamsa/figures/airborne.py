@@ -24,13 +24,13 @@ def airborne_fit(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.plotting.airborne import plot_airborne_fit
     from lamsa.tracks import TrackSimulation, simulate_tracks
 
-    sim = TrackSimulation(H=2.0, noise=1e-4, seed=7, duration=0.08 if quick else 0.12)
+    sim = TrackSimulation(H=2.0, noise=1e-4, seed=7, duration=0.12)  # both modes: 0.4 s CPU
     tracks = simulate_tracks(sim)
     fit = fit_tracks(tracks, length=sim.length, thickness=sim.thickness,
                      density=sim.density, modulus=sim.modulus)
     fig, _ = plot_airborne_fit(
         fit, simulated=True, truth=sim.H,
-        title="SI Fig. S8: airborne strip, fundamental-mode fit (SIMULATED tracks, H = 2)",
+        title="SI Fig. S8: airborne strip, fundamental-mode fit (SIMULATED tracks, $H = 2$)",
     )
     path = Path(outdir) / "si_airborne_fit.png"
     fig.savefig(path, dpi=110 if quick else 160)

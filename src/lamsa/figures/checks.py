@@ -19,7 +19,8 @@ import re
 import numpy as np
 
 __all__ = ["check_figure", "text_artists", "MIN_AXES_SHARE", "DIRECT_LABEL",
-           "LEGEND_COVER_MAX"]
+           "LEGEND_COVER_MAX", "figure_features", "compare_features", "quick_branches",
+           "CURVE_TOL", "MARKER_TOL"]
 
 #: smallest share of the canvas the axes (with their colour bars) must cover
 MIN_AXES_SHARE = 0.30
@@ -32,6 +33,12 @@ _PX = 1.0
 
 _PLAIN_SYMBOL = re.compile(r"\b(beta|tau|T_jump|T_1|T1|kappa0|kappa)\b")
 _HISTORY = re.compile(r"\bissue\s*#?\d+", re.IGNORECASE)
+#: Greek letters typed as characters and "H = 2" outside mathtext: the same symbols look
+#: different from the mathtext ones next to them
+_UNICODE_SYMBOL = re.compile("[\u0393\u03b2\u03ba\u03bc\u03c4\u03c9]")
+_PLAIN_H = re.compile(r"(?<![A-Za-z_\\{])H\s*=\s*[-+]?[0-9.]")
+#: a LaTeX cross-reference label ("SI eq:relaxation"): no reader can see it
+_LATEX_LABEL = re.compile(r"\b(?:eq|fig|sec|tab):[A-Za-z]")
 _H_LABEL = re.compile(r"(?<![A-Za-z_\\])H\s*=\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)")
 
 
@@ -112,6 +119,11 @@ def _text_problems(fig, renderer) -> list[str]:
         m = _PLAIN_SYMBOL.search(plain)
         if m:
             out.append(f"text {s!r}: plain-text symbol {m.group(0)!r} (use mathtext)")
+        m = _UNICODE_SYMBOL.search(plain) or _PLAIN_H.search(plain)
+        if m:
+            out.append(f"text {s!r}: symbol {m.group(0)!r} outside mathtext")
+        if _LATEX_LABEL.search(s):
+            out.append(f"text {s!r}: a LaTeX label (use words or the paper's numbers)")
         if _HISTORY.search(s):
             out.append(f"text {s!r} speaks of the software's history")
     return out
@@ -302,3 +314,230 @@ def check_figure(fig) -> list[str]:
     return (_text_problems(fig, renderer) + _axes_share(fig, renderer) + _log_problems(fig)
             + _legend_problems(fig) + _legend_cover_problems(fig, renderer)
             + _h_colour_problems(fig))
+
+
+# -- quick mode against full mode (docs/figures.md, "Quick and full mode") ------------------
+
+#: largest distance of a quick curve from the full one, as a share of the axes (x or y
+#: range; log axes in decades): about 4 px on a 400 px axes, "the same curve, coarser"
+CURVE_TOL = 0.02
+#: largest distance of a quick marker (a dip, a found point) from the nearest full one and
+#: back, as a share of the axes width (log axes in decades)
+MARKER_TOL = 0.02
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def _masked(s: str) -> str:
+    """A title or note with its numbers masked: grid sizes (N = 16 vs N = 64) differ by
+    mode, the words may not."""
+    return _NUMBER.sub("#", s)
+
+
+def _plotted(line) -> bool:
+    return (line.get_visible() and not _is_zero_line(line)
+            and len(np.atleast_1d(line.get_xdata())) > 0)
+
+
+def figure_features(fig) -> dict:
+    """What a figure draws, for comparing quick mode with full mode (beyond the paper).
+
+    Per visible axes, in order: title and notes (numbers masked), axis labels and scales,
+    the legend entries, the line families (colour, style, marker) and the kinds of
+    collections (regions, meshes, scatters), plus the lines' data for
+    :func:`compare_features`.  Figure legends and the suptitle count as axes entry
+    ``"figure"``.
+    """
+    axes = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        leg = ax.get_legend()
+        lines = [ln for ln in ax.lines if _plotted(ln)]
+        axes.append({
+            "title": _masked(ax.get_title()),
+            "labels": (ax.get_xlabel(), ax.get_ylabel()),
+            "scales": (ax.get_xscale(), ax.get_yscale()),
+            "legend": sorted(t.get_text() for t in leg.get_texts()) if leg else [],
+            "families": sorted({_family(ln) for ln in lines}),
+            "collections": sorted({type(c).__name__ for c in ax.collections
+                                   if c.get_visible()}),
+            "notes": sorted(_masked(t.get_text()) for t in ax.texts
+                            if t.get_visible() and t.get_text().strip()),
+            "_lines": [(_family(ln), np.asarray(ln.get_xdata(), float),
+                        np.asarray(ln.get_ydata(), float)) for ln in lines],
+            "_limits": (ax.get_xlim(), ax.get_ylim()),
+        })
+    sup = getattr(fig, "_suptitle", None)
+    return {"axes": axes,
+            "figure": {"suptitle": _masked(sup.get_text()) if sup is not None else "",
+                       "legend": sorted(t.get_text() for leg in fig.legends
+                                        for t in leg.get_texts())}}
+
+
+def _to_axis(v, scale, lim):
+    """Data values as a share of the axes (log axes: in decades over the visible range)."""
+    v = np.asarray(v, float)
+    lo, hi = min(lim), max(lim)
+    if scale == "log":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return (np.log10(v) - np.log10(lo)) / (np.log10(hi) - np.log10(lo))
+    return (v - lo) / (hi - lo)
+
+
+def _curve_gap(q, f, scales, lims) -> float:
+    """Largest distance (axes share) of a quick sample from the full curve as drawn: the
+    polyline through the full samples, broken where they are not finite.  A distance in
+    the plane, not in y alone: at a jump or a steep dip a coarse sample sits on the full
+    curve's steep segment."""
+    pq = np.column_stack((_to_axis(q[1], scales[0], lims[0]), _to_axis(q[2], scales[1], lims[1])))
+    pf = np.column_stack((_to_axis(f[1], scales[0], lims[0]), _to_axis(f[2], scales[1], lims[1])))
+    pq = pq[np.all(np.isfinite(pq), 1)]
+    good = np.all(np.isfinite(pf), 1)
+    if pq.size == 0 or not good.any():
+        return 0.0 if pq.size == 0 else np.inf
+    seg = good[:-1] & good[1:]
+    a, b = pf[:-1][seg], pf[1:][seg]
+    lone = pf[good]  # isolated finite samples count as points
+    d = np.min(np.hypot(*(pq[:, None, :] - lone[None, :, :]).transpose(2, 0, 1)), axis=1)
+    if a.size:
+        ab = b - a
+        L2 = np.maximum(np.sum(ab * ab, 1), 1e-300)
+        t = np.clip(np.einsum("qsk,sk->qs", pq[:, None, :] - a[None], ab) / L2, 0.0, 1.0)
+        near = a[None] + t[..., None] * ab[None]
+        d = np.minimum(d, np.min(np.hypot(*(pq[:, None, :] - near).transpose(2, 0, 1)), axis=1))
+    return float(d.max())
+
+
+def _marker_gap(q, f, scales, lims) -> float:
+    """Largest distance in x (axes share, both ways) between the quick and the full markers:
+    where a dip or a found point is (its depth is resolved better in full mode)."""
+    xq, xf = _to_axis(q[1], scales[0], lims[0]), _to_axis(f[1], scales[0], lims[0])
+    xq, xf = xq[np.isfinite(xq)], xf[np.isfinite(xf)]
+    if xq.size == 0 or xf.size == 0:
+        return 0.0 if xq.size == xf.size else np.inf
+    d = np.abs(xq[:, None] - xf[None, :])
+    return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
+
+
+def compare_features(quick: dict, full: dict, *, curve_tol: float = CURVE_TOL,
+                     marker_tol: float = MARKER_TOL, numeric: bool = True) -> list[str]:
+    """How quick mode's figure differs from full mode's (beyond the paper; one line each).
+
+    The plan must be identical: the same panels, titles and notes (numbers masked), axis
+    labels and scales, legend entries, line families and kinds of regions.  With
+    ``numeric``, the features must agree within the drawing: every sample of a quick
+    curve within ``curve_tol`` of the axes from the full curve of the same family (matched
+    in order) as drawn, and the markers (dips, found points: lines of markers only) within
+    ``marker_tol`` of the axes width from the full ones in x, both ways (quick mode may
+    not miss a dip, nor show one full mode has not).
+    """
+    out = []
+    if quick["figure"] != full["figure"]:
+        out.append(f"figure: quick {quick['figure']} vs full {full['figure']}")
+    if len(quick["axes"]) != len(full["axes"]):
+        return out + [f"{len(quick['axes'])} panels in quick mode, {len(full['axes'])} in full"]
+    for k, (a, b) in enumerate(zip(quick["axes"], full["axes"])):
+        name = f"panel {k} ({b['title']!r})"
+        for key in ("title", "labels", "scales", "legend", "families", "collections", "notes"):
+            if a[key] != b[key]:
+                out.append(f"{name}: {key} differ: quick {a[key]} vs full {b[key]}")
+        if not numeric or a["families"] != b["families"]:
+            continue
+        lims = b["_limits"]
+        for fam in b["families"]:
+            qs = [ln for ln in a["_lines"] if ln[0] == fam]
+            fs = [ln for ln in b["_lines"] if ln[0] == fam]
+            if len(qs) != len(fs):
+                out.append(f"{name}: {len(qs)} lines of family {fam} in quick mode, "
+                           f"{len(fs)} in full")
+                continue
+            markers = fam[1] == "none"
+            for q, f in zip(qs, fs):
+                gap = (_marker_gap if markers else _curve_gap)(q, f, b["scales"], lims)
+                tol = marker_tol if markers else curve_tol
+                if gap > tol:
+                    what = "markers" if markers else "curve"
+                    out.append(f"{name}: {what} of family {fam} lie {gap:.3f} of the axes from "
+                               f"full mode's (> {tol})")
+    return out
+
+
+#: figures whose ``quick`` branches change how the curves are computed, not what is drawn
+#: (found by :func:`quick_branches`; docs/figures.md): each with its reason
+QUICK_SAMPLING_ONLY = {
+    "si_pessimal": "quick: 30 tau plus +-1.5 % and +-3 % around every predicted dip; full: "
+                   "60 tau refined to 3000 points (the same two panels and dips)",
+    "shell_protocol_efficiency": "quick: 6 tau per curve at 101 modes; full: 48 at "
+                                 "converged modes (the same 6 curves)",
+}
+
+
+def _numbers_masked(node) -> str:
+    """The expression's syntax tree with every number replaced by a placeholder."""
+    import ast
+    import copy
+
+    node = copy.deepcopy(node)
+    for n in ast.walk(node):
+        if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)) \
+                and not isinstance(n.value, bool):
+            n.value = 0
+    return ast.dump(node, annotate_fields=False)
+
+
+def quick_branches(func) -> list[str]:
+    """Every use of ``quick`` in a figure function (and the functions of its module it
+    hands ``quick`` to) that may change what the figure draws (beyond the paper).
+
+    Allowed without comment: ``A if quick else B`` where A and B differ in numbers only
+    (``16 if quick else 64``, ``np.linspace(0, 1, 12) if quick else np.linspace(0, 1,
+    60)``, ``(7, 8) if quick else (24, 24)``: grid sizes, tolerances, dpi).  Reported:
+    ``if quick:`` statements, conditional expressions that differ otherwise (a tuple of
+    another length, other names or calls), and any other use.  A choice between equally
+    many other numbers passes too: the rendered comparison (:func:`compare_features`)
+    is what catches those.  Returns one line per use, "module:line: source".
+    """
+    import ast
+    import inspect
+    import sys
+    import textwrap
+
+    module = sys.modules[func.__module__]
+    src_all = inspect.getsource(module)
+    tree = ast.parse(src_all)
+    defs = {n.name: n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
+    out, seen, todo = [], set(), [(func.__name__, "quick")]
+    while todo:
+        name, param = todo.pop()
+        if (name, param) in seen or name not in defs:
+            continue
+        seen.add((name, param))
+        node = defs[name]
+        parents = {}
+        for p in ast.walk(node):
+            for c in ast.iter_child_nodes(p):
+                parents[c] = p
+        for n in ast.walk(node):
+            if not (isinstance(n, ast.Name) and n.id == param and isinstance(n.ctx, ast.Load)):
+                continue
+            p = parents.get(n)
+            ok = False
+            if isinstance(p, ast.IfExp) and p.test is n:
+                ok = _numbers_masked(p.body) == _numbers_masked(p.orelse)
+            elif isinstance(p, (ast.Call, ast.keyword)):
+                call = parents.get(p) if isinstance(p, ast.keyword) else p
+                callee = call.func.id if isinstance(call.func, ast.Name) else None
+                if callee in defs:  # handed on: follow it into that function
+                    target = defs[callee]
+                    pos = [a.arg for a in target.args.args]
+                    if isinstance(p, ast.keyword):
+                        todo.append((callee, p.arg))
+                        ok = True
+                    elif n in call.args and call.args.index(n) < len(pos):
+                        todo.append((callee, pos[call.args.index(n)]))
+                        ok = True
+            if not ok:
+                line = src_all.splitlines()[n.lineno - 1]
+                out.append(f"{module.__name__}:{n.lineno}: {textwrap.dedent(line).strip()}")
+    return sorted(set(out))

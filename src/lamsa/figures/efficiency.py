@@ -91,16 +91,11 @@ def fig4_efficiency(outdir: Path, quick: bool) -> list[Path]:
     from lamsa.plotting.efficiency import plot_efficiency_curves
 
     Hs = (0.1, 1.0, 2.0, 10.0)
-    if quick:
-        # every curve of the full figure, each from 25 log-spaced tau refined to 80 points
-        # by the column solver (~0.3 s a curve), so the dips and cut-offs show
-        from lamsa.sweep import efficiency_curve_columns
-
-        curves = [efficiency_curve_columns(b, h, np.geomspace(1e-3, 10.0, 25),
-                                           max_evaluations=80)
-                  for h in Hs for b in (1.0, 10.0)]
-    else:
-        curves = _curves((1.0, 10.0), Hs, np.geomspace(1e-3, 10.0, 41), max_evaluations=1500)
+    # both modes on the column solver, the same 41 log-spaced tau refined adaptively;
+    # quick mode stops at 400 points a curve: with 80 (25 tau) it missed or moved dips of
+    # the full figure (tests/test_figures_checked.py compares the two)
+    curves = _curves((1.0, 10.0), Hs, np.geomspace(1e-3, 10.0, 41),
+                     max_evaluations=400 if quick else 1500)
     pess = [[m.tau for m in find_pessimal(c)] for c in curves]
     fig, ax = plot_efficiency_curves(curves, pessimal=pess, comparison=COMPARISON_POINTS,
                                      title=r"Efficiency of jumping $\mathcal{E}(\tau)$ "

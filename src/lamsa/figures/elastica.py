@@ -110,7 +110,8 @@ def elastica_shapes(outdir: Path, quick: bool) -> list[Path]:
     """Latched weak-gravity shapes from the linear limit up to the fold of the branch."""
     from lamsa.plotting.elastica import plot_shapes
 
-    Ks = (1.0, 6.0, 10.0, 12.5) if quick else (1.0, 4.0, 7.0, 10.0, 11.5, 12.5, 12.7)
+    # the same shapes in both modes (each latched state ~0.05 s): quick differs in dpi only
+    Ks = (1.0, 4.0, 7.0, 10.0, 11.5, 12.5, 12.7)
     sts = [latched_state(K) for K in Ks]
     fig, ax = plot_shapes(sts, title=r"Latched elastica, weak gravity ($\beta\to\infty$)")
     path = Path(outdir) / "elastica_shapes.png"

@@ -76,7 +76,7 @@ def latch_force_fit(outdir: Path, quick: bool) -> list[Path]:
 
     fit = fit_release(run.T, run.f, run.unlatch_time)
     tf = np.linspace(0, 2 * run.unlatch_time, 400)
-    names = {"exponential": "exponential (the paper's SI eq:latch)"}
+    names = {"exponential": "exponential (the paper's release law)"}
     fits = {rf"{names.get(k, k)}, $\tau$ = {fit.tau[k]:.3g} (RMS {fit.residual[k]:.2g})":
             (tf, get_protocol(k, fit.tau[k]).value(tf)) for k in fit.tau}
     fig, _ = plot_latch_force_fit(

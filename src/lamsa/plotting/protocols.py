@@ -41,7 +41,8 @@ def plot_release_protocols(T, curves):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(r"$F(T)/F_0$")
     axes[-1].legend(frameon=False)
-    fig.suptitle("Latch-release protocols (SI eq:relaxation)")
+    fig.suptitle(r"Latch-release protocols $F(T)/F_0$ with release time $\tau$ "
+                 "(SI, analytical expressions)")
     return fig, axes
 
 
@@ -61,7 +62,7 @@ def plot_massspring(tau, results, betas):
     for (name, beta), (tj, v) in results.items():
         st = PROTOCOL_STYLE[name]
         ls = styles[list(betas).index(beta) % 3]
-        lab = f"{name}, β={beta:g}"
+        lab = rf"{name}, $\beta={beta:g}$"
         a.plot(tau, tj, ls=ls, color=st["color"], lw=1.8, label=lab)
         b.plot(tau, v, ls=ls, color=st["color"], lw=1.8, label=lab)
     for ax, yl, lab in ((a, r"$T_{\rm jump}$", "A"), (b, r"$\dot Z_1(T_{\rm jump})$", "B")):
@@ -95,7 +96,7 @@ def plot_shell_protocol_efficiency(tau, eff, betas, H, tau_eff_factor):
         st = PROTOCOL_STYLE[name]
         ls = styles[list(betas).index(beta) % 3]
         t = tau[beta]
-        lab = f"{name}, β={beta:g}"
+        lab = rf"{name}, $\beta={beta:g}$"
         a.plot(t, e, ls=ls, color=st["color"], lw=1.8, label=lab)
         b.plot(t * tau_eff_factor[name], e, ls=ls, color=st["color"], lw=1.8, label=lab)
     a.set_xlabel(r"release time scale $\tau$")
