@@ -251,3 +251,125 @@ def test_legend_over_the_curves_is_flagged():
     ax.legend(loc="center")  # the plot-release legend before issue 16
     assert any("the legend hides" in p for p in check_figure(fig))
     plt.close(fig)
+
+
+# -- quick mode shows the full figure's features (docs/figures.md) -------------------------
+
+def _curve_fig(x, y, dips=(), labels=("a",)):
+    fig, ax = _fig()
+    ax.plot(x, y, color="C0", label=labels[0])
+    if len(dips):
+        ax.plot(dips, np.interp(dips, x, y), "o", color="C1", label="dips")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(-1.1, 1.1)
+    ax.legend()
+    return fig
+
+
+def _feat(fig):
+    from lamsa.figures.checks import figure_features
+
+    f = figure_features(fig)
+    plt.close(fig)
+    return f
+
+
+def test_compare_features_passes_a_coarser_copy_and_flags_what_differs():
+    from lamsa.figures.checks import compare_features
+
+    xf, xq = np.linspace(0, 1, 400), np.linspace(0, 1, 40)
+    full = _feat(_curve_fig(xf, np.sin(6 * xf), dips=[0.785]))
+    # the same curve and dip, sampled 10x coarser: the same figure
+    assert compare_features(_feat(_curve_fig(xq, np.sin(6 * xq), dips=[0.78])), full) == []
+    # the curve 10 % of the axes off
+    p = compare_features(_feat(_curve_fig(xq, np.sin(6 * xq) + 0.22, dips=[0.78])), full)
+    assert len(p) == 1 and "curve" in p[0]
+    # a dip missing, or one full mode does not have
+    for dips in ([], [0.2, 0.78]):
+        p = compare_features(_feat(_curve_fig(xq, np.sin(6 * xq), dips=dips)), full)
+        assert any("markers" in s or "families" in s for s in p), dips
+    # another legend entry
+    p = compare_features(_feat(_curve_fig(xq, np.sin(6 * xq), dips=[0.78], labels=("b",))),
+                         full)
+    assert any("legend differ" in s for s in p)
+
+
+def _sizes_only(outdir, quick):
+    n = 16 if quick else 64
+    beta = np.geomspace(0.1, 1, 5 if quick else 20)
+    return _helper(beta, n, quick)
+
+
+def _helper(beta, n, quick):
+    return beta, n, (1e-2 if quick else 1e-4)
+
+
+def _other_curves(outdir, quick):
+    Hs = (0.1, 1.0) if quick else (0.0, 0.1, 1.0)
+    if quick:
+        return Hs
+    return _helper(Hs, 3, quick)
+
+
+def test_quick_branches_accept_sizes_and_report_plan_changes():
+    from lamsa.figures.checks import quick_branches
+
+    assert quick_branches(_sizes_only) == []  # numbers only, followed into _helper
+    found = quick_branches(_other_curves)
+    assert len(found) == 2
+    assert any("Hs = (0.1, 1.0) if quick" in s for s in found)
+    assert any("if quick:" in s for s in found)
+
+
+def test_registered_figures_differ_by_mode_in_sizes_only():
+    # what cannot be rendered in full mode here is compared by its code: every use of
+    # `quick` changes a number (a grid size, a tolerance, a dpi), or the figure is listed
+    # in QUICK_SAMPLING_ONLY with the reason its quick branch changes the sampling only
+    from lamsa.figures.checks import QUICK_SAMPLING_ONLY, quick_branches
+
+    found = {n: quick_branches(f.make) for n, f in registry().items()}
+    assert {n for n, b in found.items() if b} == set(QUICK_SAMPLING_ONLY)
+
+
+#: figures whose full mode renders in seconds (a quarter of a minute at most on a loaded
+#: 2-core machine): rendered in both modes and compared drawing against drawing
+FULL_AFFORDABLE = (
+    "release_beta10_tau0.01_H0.1", "fig2a_phase_regions", "fig2b_phase_boundaries",
+    "si_phase_H0", "si_phase_H001", "fig4_efficiency", "si_pessimal", "elastica_shapes",
+    "si_release_protocols", "si_airborne_fit", "latch_force_fit", "nonlinear_filmstrip",
+)
+#: figures whose quick curves may lie further from the full ones, and why
+CURVE_TOL_FOR = {
+    # N = 16 against 64 segments, frames every 20 against 100 steps: the apex snapshot is
+    # another frame of a slightly different rod (2.8 % of the axes measured)
+    "nonlinear_filmstrip": 0.04,
+}
+
+
+def _features_of(name, quick, tmp_path, monkeypatch):
+    from lamsa.figures.checks import figure_features
+
+    found = []
+    orig = Figure.savefig
+
+    def savefig(self, *a, **k):
+        found.append(figure_features(self))
+        return orig(self, *a, **k)
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+    out = tmp_path / ("quick" if quick else "full")
+    registry()[name].make(out, quick)
+    monkeypatch.setattr(Figure, "savefig", orig)
+    return found
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", FULL_AFFORDABLE)
+def test_quick_figure_shows_the_full_figures_features(name, tmp_path, monkeypatch):
+    from lamsa.figures.checks import CURVE_TOL, compare_features
+
+    quick = _features_of(name, True, tmp_path, monkeypatch)
+    full = _features_of(name, False, tmp_path, monkeypatch)
+    assert len(quick) == len(full)
+    tol = CURVE_TOL_FOR.get(name, CURVE_TOL)
+    assert [p for q, f in zip(quick, full) for p in compare_features(q, f, curve_tol=tol)] == []
