@@ -358,6 +358,7 @@ def _features_of(name, quick, tmp_path, monkeypatch):
 
     monkeypatch.setattr(Figure, "savefig", savefig)
     out = tmp_path / ("quick" if quick else "full")
+    out.mkdir()
     registry()[name].make(out, quick)
     monkeypatch.setattr(Figure, "savefig", orig)
     return found
