@@ -99,15 +99,15 @@ def linear_validity_figure(ds):
 def linear_validity(outdir: Path, quick: bool) -> list[Path]:
     """The figure of ``lamsa phase --model nonlinear --plot`` on the map of
     docs/nonlinear.md (K 0.05..6, tau 0.005..0.5 log, beta = 10, H = 0.1), coarser:
-    quick 8 x 6 points at N = 16, full 32 x 24 at N = 64, no error estimate (the figure
+    quick 12 x 12 points at N = 32, full 32 x 24 at N = 64, no error estimate (the figure
     draws only linear_error_percent)."""
     import matplotlib.pyplot as plt
 
     from lamsa.nonlinear_map import nonlinear_map
 
-    K = np.linspace(0.05, 6.0, 8 if quick else 32)
-    tau = np.geomspace(0.005, 0.5, 6 if quick else 24)
-    ds = nonlinear_map(K, tau, beta=10.0, H=0.1, n_segments=16 if quick else 64,
+    K = np.linspace(0.05, 6.0, 12 if quick else 32)
+    tau = np.geomspace(0.005, 0.5, 12 if quick else 24)
+    ds = nonlinear_map(K, tau, beta=10.0, H=0.1, n_segments=32 if quick else 64,
                        error_estimate=False, progress=False)
     fig, _ = linear_validity_figure(ds)
     fig.tight_layout()
