@@ -474,14 +474,15 @@ QUICK_SAMPLING_ONLY = {
 
 
 def _numbers_masked(node) -> str:
-    """The expression's syntax tree with every number replaced by a placeholder."""
+    """The expression's syntax tree with every number (and None) replaced by 0."""
     import ast
     import copy
 
     node = copy.deepcopy(node)
     for n in ast.walk(node):
-        if isinstance(n, ast.Constant) and isinstance(n.value, (int, float)) \
-                and not isinstance(n.value, bool):
+        # numbers, and None (a default: modes=None is "converged" against 101 modes)
+        if isinstance(n, ast.Constant) and (n.value is None or (
+                isinstance(n.value, (int, float)) and not isinstance(n.value, bool))):
             n.value = 0
     return ast.dump(node, annotate_fields=False)
 
@@ -521,21 +522,28 @@ def quick_branches(func) -> list[str]:
         for n in ast.walk(node):
             if not (isinstance(n, ast.Name) and n.id == param and isinstance(n.ctx, ast.Load)):
                 continue
-            p = parents.get(n)
+            arg, p = n, parents.get(n)
+            while (isinstance(p, ast.Call) and isinstance(p.func, ast.Name)
+                   and p.func.id == "bool" and p.args == [arg]):
+                arg, p = p, parents.get(p)  # bool(quick) is quick
             ok = False
-            if isinstance(p, ast.IfExp) and p.test is n:
+            if isinstance(p, ast.IfExp) and p.test is arg:
                 ok = _numbers_masked(p.body) == _numbers_masked(p.orelse)
             elif isinstance(p, (ast.Call, ast.keyword)):
                 call = parents.get(p) if isinstance(p, ast.keyword) else p
                 callee = call.func.id if isinstance(call.func, ast.Name) else None
+                args = list(call.args)
+                if callee == "shared" and args and isinstance(args[0], ast.Name):
+                    # lamsa.figures.shared(func, *args): handed on to func
+                    callee, args = args[0].id, args[1:]
                 if callee in defs:  # handed on: follow it into that function
                     target = defs[callee]
                     pos = [a.arg for a in target.args.args]
                     if isinstance(p, ast.keyword):
                         todo.append((callee, p.arg))
                         ok = True
-                    elif n in call.args and call.args.index(n) < len(pos):
-                        todo.append((callee, pos[call.args.index(n)]))
+                    elif arg in args and args.index(arg) < len(pos):
+                        todo.append((callee, pos[args.index(arg)]))
                         ok = True
             if not ok:
                 line = src_all.splitlines()[n.lineno - 1]
