@@ -94,8 +94,9 @@ CHANGES = {
     "fig4_efficiency":
         "Pessimal τ (local minima found) are circles. No symbols for L. biguttatus and "
         "the strip: the paper prints no efficiency values for them. The largest H is gold, "
-        "not pale yellow, so that it shows on white. Quick mode: all eight curves on the "
-        "column solver, 80 points each.",
+        "not pale yellow, so that it shows on white. Both modes: all eight curves on the "
+        "column solver from the same 41 τ, refined to 400 points each in quick mode, 1500 "
+        "in full mode.",
     "si_phase_H0":
         "T_1 = 2π/ω1 is written on the colour bar; the shading is the grid cells that "
         "jumped (no interpolated contour, which cut a notch at β ≈ 2.7).",
