@@ -10,6 +10,12 @@ from pathlib import Path
 
 from ._common import Progress, UserError, add_output, progress_enabled, text
 
+#: the limit of --workers (lamsa.figures.runner.MAX_WORKERS; repeated here so that the
+#: command's module stays light to import; tests/test_reproduce_runner.py checks they agree)
+MAX_WORKERS = 32
+#: --workers default of a full run: the CPU count, at most this
+DEFAULT_MAX_WORKERS = 4
+
 
 def register(sub) -> None:
     p = sub.add_parser("reproduce", help="write every registered figure into a folder")
@@ -19,6 +25,10 @@ def register(sub) -> None:
     p.add_argument("--only", default=None, type=text(10_000),
                    help="comma-separated figure names to make")
     p.add_argument("--list", action="store_true", help="list the registered figures and exit")
+    p.add_argument("--workers", default=None, type=int,
+                   help=f"worker processes (1 to {MAX_WORKERS}; 1: everything in this process; "
+                        "default: the CPU count, at most 4, for a full run of several "
+                        "figures, 1 for --quick or one figure)")
     # the progress display (which figure, how many left, elapsed) is on stderr, off with
     # --quiet or when stderr is not a terminal; each figure's time goes to DIR/timings.json
     p.set_defaults(func=run, _validate=validate, _own_progress=True)
@@ -35,14 +45,25 @@ def _only(args) -> list[str] | None:
 
 def validate(args) -> None:
     _only(args)
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise UserError(f"--workers must be in [1, {MAX_WORKERS}], got {args.workers}")
     if args.list:
         args._outputs = []  # nothing is written
     elif args.output is None:
         raise UserError("-o/--output DIR is required (except with --list)")
 
 
+def _workers(args, n_figures: int) -> int:
+    if args.workers is not None:
+        return args.workers
+    if args.quick or n_figures < 2:  # seconds of work: starting processes costs more
+        return 1
+    return max(1, min(os.cpu_count() or 1, DEFAULT_MAX_WORKERS))
+
+
 def run(args) -> int:
-    from lamsa.figures import registry, run_cache
+    from lamsa.figures import registry
+    from lamsa.figures.runner import make_figures
 
     figs = registry()
     if args.list:
@@ -53,6 +74,7 @@ def run(args) -> int:
     unknown = [n for n in names if n not in figs]
     if unknown:
         raise UserError(f"unknown figure(s): {', '.join(unknown)}; see --list")
+    workers = _workers(args, len(names))
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     # each figure is made in a private folder inside DIR, then its files are moved into
@@ -60,33 +82,35 @@ def run(args) -> int:
     work = Path(tempfile.mkdtemp(prefix=".lamsa-reproduce-", dir=out))
     written = []
     timings = {}
-    start_wall, start_cpu = time.perf_counter(), time.process_time()
+    start_wall, start_cpu = time.perf_counter(), _cpu_with_children()
     bar = Progress(len(names), "figures", progress_enabled(args))
+
+    def done(rec):
+        for path in rec.paths:
+            dest = out / Path(path).relative_to(rec.outdir)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            if dest.exists() and not args.overwrite:
+                raise UserError(f"{dest}: exists; pass --overwrite to replace it")
+            os.replace(path, dest)
+            written.append(dest)
+        fig = figs[rec.name]
+        timings[rec.name] = {"wall_s": round(rec.wall_s, 3), "cpu_s": round(rec.cpu_s, 3),
+                             "paper_ref": fig.paper_ref}
+        if workers > 1:
+            timings[rec.name].update(jobs_cpu_s=round(rec.jobs_cpu_s, 3),
+                                     finished_at_s=round(time.perf_counter() - start_wall, 3))
+        bar.advance()
+        if not getattr(args, "quiet", False):
+            bar.log(f"  {rec.name:32s} {rec.wall_s:6.1f} s  {fig.paper_ref}")
+
     try:
-        # results that several figures share are computed once in this run
-        # (lamsa.figures.shared); the cache ends with the run
-        with run_cache():
-            for k, name in enumerate(names):
-                fig = figs[name]
-                bar.describe(f"figure {k + 1}/{len(names)}: {name} "
-                             f"({len(names) - k - 1} left after it)")
-                t0, c0 = time.perf_counter(), time.process_time()
-                for path in fig.make(work, bool(args.quick)):
-                    dest = out / Path(path).relative_to(work)
-                    dest.parent.mkdir(parents=True, exist_ok=True)
-                    if dest.exists() and not args.overwrite:
-                        raise UserError(f"{dest}: exists; pass --overwrite to replace it")
-                    os.replace(path, dest)
-                    written.append(dest)
-                wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-                timings[name] = {"wall_s": round(wall, 3), "cpu_s": round(cpu, 3),
-                                 "paper_ref": fig.paper_ref}
-                bar.advance()
-                if not getattr(args, "quiet", False):
-                    bar.log(f"  {name:32s} {wall:6.1f} s  {fig.paper_ref}")
-        written.append(_write_timings(out, timings, bool(args.quick),
+        # results that several figures share are computed once in this run (the run
+        # cache of lamsa.figures.shared; with workers, the figures' declared jobs)
+        make_figures([figs[n] for n in names], work, bool(args.quick), workers=workers,
+                     on_done=done, on_status=bar.describe)
+        written.append(_write_timings(out, {n: timings[n] for n in names}, bool(args.quick),
                                       time.perf_counter() - start_wall,
-                                      time.process_time() - start_cpu))
+                                      _cpu_with_children() - start_cpu, workers))
     finally:
         bar.close()
         shutil.rmtree(work, ignore_errors=True)
@@ -103,9 +127,19 @@ def run(args) -> int:
     return 0
 
 
-def _write_timings(out: Path, timings: dict, quick: bool, wall: float, cpu: float) -> Path:
-    """DIR/timings.json: each figure's wall and CPU seconds (CPU of this process: the
-    threads of the phase sweeps add up), the totals and the machine's load."""
+def _cpu_with_children() -> float:
+    """CPU seconds (user + sys) of this process and of its finished worker processes."""
+    import resource
+
+    ch = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + ch.ru_utime + ch.ru_stime
+
+
+def _write_timings(out: Path, timings: dict, quick: bool, wall: float, cpu: float,
+                   workers: int = 1) -> Path:
+    """DIR/timings.json: each figure's wall and CPU seconds (CPU of the process that made
+    it: the threads of the phase sweeps add up; with workers, plus its share of its jobs),
+    the totals (this process and its workers) and the machine's load."""
     import json
     import platform
 
@@ -116,6 +150,7 @@ def _write_timings(out: Path, timings: dict, quick: bool, wall: float, cpu: floa
         "total_wall_s": round(wall, 3),
         "total_cpu_s": round(cpu, 3),
         "quick": quick,
+        "workers": workers,
         "cpu_count": os.cpu_count(),
         "load_average_1min_at_end": round(os.getloadavg()[0], 2),
         "machine": platform.machine(),

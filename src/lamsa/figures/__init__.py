@@ -16,8 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-__all__ = ["Figure", "register", "registry", "show_files", "FIGURE_MODULES", "run_cache",
-           "shared"]
+__all__ = ["Figure", "Job", "register", "registry", "show_files", "FIGURE_MODULES",
+           "run_cache", "shared", "cache_key"]
 
 # Modules that register figures; missing ones are skipped so issues land independently.
 FIGURE_MODULES = (
@@ -40,18 +40,47 @@ class Figure:
     paper_ref: str
     make: Callable[[Path, bool], list[Path]]
     description: str = ""
+    #: ``jobs(quick) -> list[Job]``: the independent computations the figure asks for
+    #: through :func:`shared`, so that ``lamsa reproduce`` can run them in worker
+    #: processes before the figure is drawn (None: the figure is one piece of work)
+    jobs: Callable[[bool], list] | None = None
+    #: rough CPU seconds of the full (not quick) figure without its jobs, for scheduling
+    cost: float = 1.0
+
+
+@dataclass(frozen=True)
+class Job:
+    """One call ``func(*args, **kwargs)`` that a figure asks for through :func:`shared`.
+
+    ``func`` must be a module-level function (it is pickled to a worker process) and pure;
+    ``cost`` is a rough CPU time in seconds (the runner starts the longest first).
+    """
+
+    func: Callable
+    args: tuple = ()
+    kwargs: dict | None = None
+    cost: float = 1.0
+
+    def key(self):
+        return cache_key(self.func, self.args, self.kwargs or {})
+
+    def run(self):
+        return self.func(*self.args, **(self.kwargs or {}))
 
 
 _REGISTRY: dict[str, Figure] = {}
 
 
-def register(name: str, paper_ref: str, description: str = ""):
-    """Decorator adding a figure function to the registry under ``name``."""
+def register(name: str, paper_ref: str, description: str = "", *, jobs=None,
+             cost: float = 1.0):
+    """Decorator adding a figure function to the registry under ``name`` (``jobs`` and
+    ``cost``: see :class:`Figure`)."""
 
     def deco(func):
         if name in _REGISTRY and _REGISTRY[name].make is not func:
             raise RuntimeError(f"figure {name!r} registered twice")
-        _REGISTRY[name] = Figure(name, paper_ref, func, description or (func.__doc__ or "").strip())
+        _REGISTRY[name] = Figure(name, paper_ref, func, description or (func.__doc__ or "").strip(),
+                                 jobs, float(cost))
         return func
 
     return deco
@@ -104,12 +133,15 @@ _RUN_CACHE: dict | None = None
 
 
 @contextlib.contextmanager
-def run_cache():
+def run_cache(prefill: dict | None = None):
     """Within this block :func:`shared` computes each distinct call once (``lamsa
-    reproduce`` wraps its whole run in it); the results are dropped at the end."""
+    reproduce`` wraps its whole run in it); the results are dropped at the end.
+    ``prefill``: {:func:`cache_key`: result} already computed (by a worker process)."""
     global _RUN_CACHE
     outer = _RUN_CACHE
     _RUN_CACHE = {} if outer is None else outer
+    if prefill:
+        _RUN_CACHE.update(prefill)
     try:
         yield _RUN_CACHE
     finally:
@@ -141,7 +173,12 @@ def shared(func, *args, **kwargs):
     result is shared, so the callers must not modify it."""
     if _RUN_CACHE is None:
         return func(*args, **kwargs)
-    key = (func.__module__, func.__qualname__, _key(args), _key(kwargs))
+    key = cache_key(func, args, kwargs)
     if key not in _RUN_CACHE:
         _RUN_CACHE[key] = func(*args, **kwargs)
     return _RUN_CACHE[key]
+
+
+def cache_key(func, args: tuple, kwargs: dict):
+    """The key of the call ``func(*args, **kwargs)`` in the run cache (:func:`shared`)."""
+    return (func.__module__, func.__qualname__, _key(tuple(args)), _key(dict(kwargs)))

@@ -22,40 +22,53 @@ _LABELS = {10e3: r"$E = 10$ kPa", 9.25e3: r"$E = 9.25$ kPa", 14.9e3: r"$E = 14.9
 BETA_FLAT = 5.0 / 48.0  # SI eq:cond_betacrit: F0(beta) = 0 (latch_force changes sign)
 
 
-@lru_cache(maxsize=2)
-def _curves(quick: bool):
-    """Dimensional force [mN] and energy [uJ] vs kappa0 [1/mm] for the three moduli."""
+def _curve(E: float, quick: bool) -> dict:
+    """Dimensional force [mN] and energy [uJ] vs kappa0 [1/mm] for the modulus E [Pa]."""
     # quick mode spans the same kappa0 range as the full figure (the sign change of the
     # linear force at small kappa0 shows in both), only coarser
     kappa = (np.linspace(0.05, 2.2, 12) if quick else np.linspace(0.05, 2.2, 60)) * 1e3  # [1/m]
-    out = []
-    for E in LARVA_MODULI.values():
-        c = larva(modulus=E)
-        r = c.results
-        K_max = r["curvature_length"]
-        beta_max = r["beta"]
-        gravity = K_max / beta_max  # fixed for a given shell
-        f_scale = r["max_latch_force_linear_mN"] / -latch_force(beta_max)  # [mN] per F at k_max
-        e_scale = r["stored_energy_linear_uJ"] / stored_energy(beta_max)
-        K = kappa / LARVA_KAPPA0 * K_max
-        beta = K / gravity
-        # scales: force ~ kappa0, energy ~ kappa0^2
-        fs = f_scale * kappa / LARVA_KAPPA0
-        es = e_scale * (kappa / LARVA_KAPPA0) ** 2
-        lin_F = -np.array([latch_force(b) for b in beta]) * fs
-        lin_E = np.array([stored_energy(b) for b in beta]) * es
-        sts = states_at_fixed_gravity(gravity, K, n_points=51)
-        nl_F = np.array([s.pressing_force if s.exists else np.nan for s in sts]) * fs
-        nl_E = np.array([s.stored_energy if s.exists else np.nan for s in sts]) * es
-        # SI eq:cond_betacrit: below beta = 5/48 the linear F0 changes sign (the weight
-        # alone presses the centre onto the floor; the latch would have to pull)
-        kappa_flat = BETA_FLAT * gravity / K_max * LARVA_KAPPA0 * 1e-3  # [1/mm]
-        out.append(dict(E=E, label=_LABELS.get(E, f"E = {E / 1e3:g} kPa"), kappa=kappa * 1e-3,
-                        linF=lin_F, nlF=nl_F, linE=lin_E, nlE=nl_E, r=r, kappa_flat=kappa_flat))
-    return out
+    c = larva(modulus=E)
+    r = c.results
+    K_max = r["curvature_length"]
+    beta_max = r["beta"]
+    gravity = K_max / beta_max  # fixed for a given shell
+    f_scale = r["max_latch_force_linear_mN"] / -latch_force(beta_max)  # [mN] per F at k_max
+    e_scale = r["stored_energy_linear_uJ"] / stored_energy(beta_max)
+    K = kappa / LARVA_KAPPA0 * K_max
+    beta = K / gravity
+    # scales: force ~ kappa0, energy ~ kappa0^2
+    fs = f_scale * kappa / LARVA_KAPPA0
+    es = e_scale * (kappa / LARVA_KAPPA0) ** 2
+    lin_F = -np.array([latch_force(b) for b in beta]) * fs
+    lin_E = np.array([stored_energy(b) for b in beta]) * es
+    sts = states_at_fixed_gravity(gravity, K, n_points=51)
+    nl_F = np.array([s.pressing_force if s.exists else np.nan for s in sts]) * fs
+    nl_E = np.array([s.stored_energy if s.exists else np.nan for s in sts]) * es
+    # SI eq:cond_betacrit: below beta = 5/48 the linear F0 changes sign (the weight
+    # alone presses the centre onto the floor; the latch would have to pull)
+    kappa_flat = BETA_FLAT * gravity / K_max * LARVA_KAPPA0 * 1e-3  # [1/mm]
+    return dict(E=E, label=_LABELS.get(E, f"E = {E / 1e3:g} kPa"), kappa=kappa * 1e-3,
+                linF=lin_F, nlF=nl_F, linE=lin_E, nlE=nl_E, r=r, kappa_flat=kappa_flat)
 
 
-@register("fig3_latch_force", "main text Fig. 3")
+@lru_cache(maxsize=2)
+def _curves(quick: bool):
+    """:func:`_curve` for the three moduli (Fig. 3 and the SI stored-energy figure share
+    them: computed once per ``lamsa reproduce`` run, where each is a job)."""
+    from lamsa.figures import shared
+
+    return [shared(_curve, float(E), bool(quick)) for E in LARVA_MODULI.values()]
+
+
+def _curve_jobs(quick: bool):
+    from lamsa.figures import Job
+
+    # ~25-50 s of CPU a modulus (60 non-linear latched states), quick ~1/5 of it
+    return [Job(_curve, (float(E), bool(quick)), cost=8.0 if quick else 40.0)
+            for E in LARVA_MODULI.values()]
+
+
+@register("fig3_latch_force", "main text Fig. 3", jobs=_curve_jobs)
 def fig3_latch_force(outdir: Path, quick: bool) -> list[Path]:
     """Latch force of the fully indented larva vs natural curvature, linear and non-linear."""
     import matplotlib.pyplot as plt
@@ -79,7 +92,7 @@ def fig3_latch_force(outdir: Path, quick: bool) -> list[Path]:
     return [path]
 
 
-@register("si_stored_energy", "SI Fig. (stored energy, Larval Beetles)")
+@register("si_stored_energy", "SI Fig. (stored energy, Larval Beetles)", jobs=_curve_jobs)
 def si_stored_energy(outdir: Path, quick: bool) -> list[Path]:
     """Stored (bending + gravitational) energy vs natural curvature; grey symbols: one pair
     of legs (kappa0_max/3) and dashed lines: the energy at kappa0_max."""

@@ -32,24 +32,63 @@ ZONE_NOTE = (r"Parabolic latch, latch mass $M = m_L/m_{body} = 1$, friction $\mu
              r"(shell, centre of mass). Groups: docs/latch.md section 4.")
 
 
-def zone_data(n: int | None = None, dt: float = 1e-2, *, quick: bool = True):
-    """{title: Dataset} of the zone maps on log grids (both bodies, defaults of
-    docs/latch.md: parabolic latch, M = 1, mu = 0.1, V_max = 1).  ``n``: one n x n grid for
-    both (tests); otherwise ZONE_SIZES."""
+_ZONE_TITLES = (("massspring", r"point mass on a spring ($\beta = 5$, "
+                               r"$\Gamma = 0.1$, $m_2/m_1 = 0.1$)"),
+                ("shell", r"linear shell ($\beta = 1$, $H = 0.1$)"))
+#: rows of motor forces per job of ``lamsa reproduce`` (lamsa.figures.runner): a shell
+#: row of 16 runs is ~0.5-15 s of CPU, a point-mass chunk of 8 x 32 runs ~10 s
+_ZONE_ROWS_PER_JOB = {"massspring": 8, "shell": 1}
+#: CPU seconds per run (rough, a quiet core), for the runner's longest-first order
+_ZONE_COST = {"massspring": 0.05, "shell": 0.5}
+
+
+def zone_rows(body: str, motor_forces, latch_radii, friction: float, dt: float):
+    """The zone map of ``body`` (make_body's defaults) on these motor forces (a block of
+    rows of the figure's grid) x latch radii: :func:`lamsa.latch.zone_map`."""
     from lamsa.latch import make_body, zone_map
 
-    out = {}
-    for body, title in (("massspring", r"point mass on a spring ($\beta = 5$, "
-                                       r"$\Gamma = 0.1$, $m_2/m_1 = 0.1$)"),
-                        ("shell", r"linear shell ($\beta = 1$, $H = 0.1$)")):
+    return zone_map(make_body(body), motor_forces, latch_radii, friction=friction, dt=dt)
+
+
+def _zone_calls(n, dt, quick):
+    """{title: [(args of zone_rows), ...]}: each body's grid as blocks of rows."""
+    calls = {}
+    for body, title in _ZONE_TITLES:
         k = n if n is not None else ZONE_SIZES[body][0 if quick else 1]
         F = np.geomspace(*ZONE_FORCES, k)
         R = np.geomspace(*ZONE_RADII, k)
-        out[title] = zone_map(make_body(body), F, R, friction=ZONE_FRICTION, dt=dt)
-    return out
+        step = _ZONE_ROWS_PER_JOB[body]
+        calls[title] = [(body, F[i:i + step], R, ZONE_FRICTION, dt)
+                        for i in range(0, k, step)]
+    return calls
 
 
-@register("latch_zone", "beyond the paper (LaMSA template 'zone' plot)")
+def zone_data(n: int | None = None, dt: float = 1e-2, *, quick: bool = True):
+    """{title: Dataset} of the zone maps on log grids (both bodies, defaults of
+    docs/latch.md: parabolic latch, M = 1, mu = 0.1, V_max = 1).  ``n``: one n x n grid for
+    both (tests); otherwise ZONE_SIZES.  Each map is made as blocks of rows
+    (:func:`zone_rows`, shared: the jobs of ``lamsa reproduce``) joined along the motor
+    force: the runs are independent, so the map equals one :func:`lamsa.latch.zone_map`
+    call over the whole grid (tests/test_reproduce_runner.py)."""
+    import xarray as xr
+
+    from . import shared
+
+    return {title: xr.concat([shared(zone_rows, *a) for a in calls], dim="motor_force",
+                             data_vars="all", coords="minimal", compat="identical",
+                             combine_attrs="identical")
+            for title, calls in _zone_calls(n, dt, quick).items()}
+
+
+def _zone_jobs(quick: bool):
+    from . import Job
+
+    return [Job(zone_rows, a, cost=_ZONE_COST[a[0]] * a[1].size * a[2].size)
+            for calls in _zone_calls(None, 1e-2, quick).values() for a in calls]
+
+
+@register("latch_zone", "beyond the paper (LaMSA template 'zone' plot)", jobs=_zone_jobs,
+          cost=3.0)
 def latch_zone(outdir: Path, quick: bool) -> list[Path]:
     """Take-off velocity over motor force x latch radius, point mass and shell."""
     from lamsa.core.latch import stuck_threshold
