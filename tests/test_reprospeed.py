@@ -104,6 +104,9 @@ def test_zone_points_equal_the_old_path(monkeypatch):
     from lamsa.latch import make_body, make_latch
 
     body = make_body("shell")
+    # this test is about the right-hand side and the hand-over: both runs take the
+    # solve_ivp path (the compiled contact integrator is compared in test_latch_ivp.py)
+    monkeypatch.setattr(core_latch, "COMPILED_SHELL_CONTACT", False)
 
     def runs():
         out = []

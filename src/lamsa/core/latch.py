@@ -832,9 +832,13 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
             last = y
             break
         try:
-            sol = solve_ivp(cx.rhs, (t, t_max), y, method=_SOLVER if cx.ms else _SHELL_SOLVER,
-                            rtol=_RTOL if cx.ms else _SHELL_RTOL, atol=_ATOL,
-                            events=evs, dense_output=True)
+            if cx.ms or not COMPILED_SHELL_CONTACT:
+                sol = solve_ivp(cx.rhs, (t, t_max), y,
+                                method=_SOLVER if cx.ms else _SHELL_SOLVER,
+                                rtol=_RTOL if cx.ms else _SHELL_RTOL, atol=_ATOL,
+                                events=evs, dense_output=True)
+            else:
+                sol = _compiled_contact(cx, t, t_max, y, names)
         except _Budget:
             status = "undecided"
             msg = (f"the contact phase needed more than {MAX_RHS_EVALUATIONS} evaluations "
@@ -931,6 +935,39 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
     return LatchRun(status, msg, stuck, reason, jumped, T_jump if jumped else math.nan, vto,
                     eff, unlatch_time, unlatch_reason, metrics, T, arr[:, 1], arr[:, 2],
                     arr[:, 3], arr[:, 4], vel, acc, arr[:, 7], ledger, dt, body.n_modes)
+
+
+#: the shell's contact phase through the compiled DOP853 of lamsa.core.latch_ivp (issue
+#: 20); False: through scipy's solve_ivp (the reference, tests/test_latch_ivp.py)
+COMPILED_SHELL_CONTACT = True
+
+
+def _compiled_contact(cx, t, t_max, y, names):
+    """:func:`lamsa.core.latch_ivp.shell_contact_ivp` as the part of a ``solve_ivp``
+    result that :func:`simulate` reads (status, t, y, t_events, y_events, sol)."""
+    from types import SimpleNamespace
+
+    from . import latch_ivp as ivp
+
+    status, ev, dense, t_end, y_end, nfev = ivp.shell_contact_ivp(
+        cx, t, t_max, y, _SHELL_RTOL, _ATOL, MAX_RHS_EVALUATIONS - cx.nfev)
+    cx.nfev += nfev
+    if status == ivp.BUDGET:
+        raise _Budget
+    # the compiled kernel's event order: stop, edge, separation, lift-off; names drops
+    # "stop" for a latch of infinite mass
+    code = {"stop": ivp.EV_STOP, "edge": ivp.EV_EDGE, "separation": ivp.EV_SEPARATION,
+            "liftoff": ivp.EV_LIFTOFF}
+    t_events = [np.array([t_end]) if status == ivp.EVENT and code[nm] == ev else np.empty(0)
+                for nm in names]
+    y_events = [np.array([y_end]) if te.size else np.empty((0, y_end.size))
+                for te in t_events]
+    return SimpleNamespace(
+        status={ivp.FINISHED: 0, ivp.EVENT: 1, ivp.FAILED: -1}[status],
+        message="" if status != ivp.FAILED else "Required step size is less than spacing "
+        "between numbers (compiled DOP853).",
+        t=np.array([t, t_end]), y=y_end[:, None], t_events=t_events, y_events=y_events,
+        sol=dense)
 
 
 def _free_phase(body, latch, cx, y, t, why, dt, t_max, free_modes, rows, led_rows, KL,
