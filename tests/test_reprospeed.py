@@ -32,6 +32,8 @@ def test_batched_piecewise_linear_equals_piece_by_piece(seed, c, monkeypatch):
     # uneven pieces (a latch table: fine uniform steps, then a few odd ones) and more
     # pieces than one batch, so that the chunk boundaries are crossed
     monkeypatch.setattr(osc, "_PIECE_CHUNK", 37)
+    # the batched numpy loop (the compiled one: test_compiled_pieces_equal_piece_by_piece)
+    monkeypatch.setattr(osc, "COMPILED_PIECES", False)
     ts = np.concatenate([[0.0], np.cumsum(rng.uniform(1e-5, 2e-3, 300))])
     fs = np.clip(1.0 - ts / ts[-1] + 0.05 * rng.standard_normal(ts.size), 0.0, 1.0)
     k = (np.arange(1, 98, 2) * np.pi) ** 4  # shell modes 1..97 (the latch's hand-over)
@@ -47,6 +49,39 @@ def test_batched_piecewise_linear_equals_piece_by_piece(seed, c, monkeypatch):
     # as sqrt(k) ~ 1e3: compared relative to its largest value.
     np.testing.assert_allclose(g, g_old, rtol=0, atol=1e-12)
     np.testing.assert_allclose(v, v_old, rtol=0, atol=1e-12 * np.abs(v_old).max())
+
+
+@pytest.mark.parametrize("seed,n,c", [(s, n, c) for s, n in ((0, 300), (1, 300), (2, 6000))
+                                      for c in (0.0, 0.1, 3.0, 1e3)
+                                      # c = 1e3 (below) on the 300-piece tables only
+                                      if not (n == 6000 and c == 1e3)])
+def test_compiled_pieces_equal_piece_by_piece(seed, n, c):
+    """lamsa.core.oscillator_kernels.piece_states (the hand-over's long tables) against
+    the piece-by-piece loop before issue 20, on uneven random tables (c = 1e3 makes the
+    modes n <= 7 over-damped: the complex branch).  Not c = 1e3 on 6000 pieces: there
+    both loops' update a + b (h - c/k) cancels terms |b c/k| ~ 5e3 (this table's noise
+    gives slopes ~500 and c/k = 10), whose rounding (b c/k here, b (c/k) there) adds up
+    to ~2e-10 over the table, a property of the table, not of the kernel."""
+    rng = np.random.default_rng(seed)
+    ts = np.concatenate([[0.0], np.cumsum(rng.uniform(1e-5, 2e-3 * 300 / n, n))])
+    fs = np.clip(1.0 - ts / ts[-1] + 0.05 * rng.standard_normal(ts.size), 0.0, 1.0)
+    fs[0] = 1.0  # a release table starts at the latched force
+    k = (np.arange(1, 98, 2) * np.pi) ** 4
+    T = np.concatenate([ts[[0, 7, 150, -1]], [ts[-1] + 0.3]])
+    assert ts.size > osc._COMPILED_MIN_PIECES and osc.COMPILED_PIECES
+    ys, vs = _old_piecewise_states(ts, fs, k, c)
+    idx = np.clip(np.searchsorted(ts, T, side="right") - 1, 0, ts.size - 1)
+    g_old, v_old = osc._propagate_linear(ys[idx].T, vs[idx].T,
+                                         fs[idx], np.append(np.diff(fs) / np.diff(ts), 0.0)[idx],
+                                         k[:, None], c, T - ts[idx])
+    g, v = osc.protocol_response(tabulated(ts, fs), k, c, T)
+    # An under-damped mode is propagated in its real form with w = sqrt(k - c^2/4); the
+    # old loop has w as the imaginary parts of the complex roots r2 and r1 = k/r2, which
+    # differ from it by rounding.  A relative difference eps in w is a phase error
+    # eps w T after the table: w <= (97 pi)^2 = 9.3e4, T <= 0.9, so ~2e-11 of the state
+    # (measured 1.5e-11 on 6000 pieces); 1e-10 of the largest value leaves 5x.
+    np.testing.assert_allclose(g, g_old, rtol=0, atol=1e-10 * np.abs(g_old).max())
+    np.testing.assert_allclose(v, v_old, rtol=0, atol=1e-10 * np.abs(v_old).max())
 
 
 def _old_shell_rhs(cx, t, y):

@@ -46,6 +46,11 @@ CALLABLE_SAMPLES = 4001
 # Pieces of a piecewise-linear forcing whose free responses are computed in one batch
 # (bounds the temporaries to ~_PIECE_CHUNK x modes complex numbers).
 _PIECE_CHUNK = 2048
+#: tables of more pieces than this go through the compiled loop
+#: (lamsa.core.oscillator_kernels; shorter ones do not pay numba's import)
+_COMPILED_MIN_PIECES = 64
+#: False: always the numpy loop (the reference of tests/test_reprospeed.py)
+COMPILED_PIECES = True
 
 
 def oscillator_roots(k, c) -> tuple[np.ndarray, np.ndarray]:
@@ -173,7 +178,16 @@ def _piecewise_linear(ts, fs, k, c, T):
     cc = np.broadcast_to(np.asarray(c, dtype=float), kk.shape)
     yp_shift = cc / kk
     ext = (1,) * kk.ndim
-    for lo in range(0, npiece - 1, _PIECE_CHUNK):
+    compiled = COMPILED_PIECES and kk.ndim == 1 and npiece > _COMPILED_MIN_PIECES
+    if compiled:
+        # long tables (the latch's hand-over): the same loop compiled (issue 20;
+        # lamsa.core.oscillator_kernels, equal to rounding: tests/test_reprospeed.py)
+        from .oscillator_kernels import piece_states
+
+        r1, r2 = oscillator_roots(kk, cc)
+        ys, vs = piece_states(ts, fs, slopes, kk, np.ascontiguousarray(cc, dtype=float),
+                              np.ascontiguousarray(r1), np.ascontiguousarray(r2))
+    for lo in range(0, 0 if compiled else npiece - 1, _PIECE_CHUNK):
         hi = min(lo + _PIECE_CHUNK, npiece - 1)
         h = (ts[lo + 1:hi + 1] - ts[lo:hi]).reshape((-1,) + ext)
         phi0, dphi0, phi1, dphi1 = free_response(kk[None], cc[None], h)
