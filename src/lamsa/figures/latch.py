@@ -36,10 +36,10 @@ _ZONE_TITLES = (("massspring", r"point mass on a spring ($\beta = 5$, "
                                r"$\Gamma = 0.1$, $m_2/m_1 = 0.1$)"),
                 ("shell", r"linear shell ($\beta = 1$, $H = 0.1$)"))
 #: rows of motor forces per job of ``lamsa reproduce`` (lamsa.figures.runner): a shell
-#: row of 16 runs is ~0.5-15 s of CPU, a point-mass chunk of 8 x 32 runs ~10 s
+#: row of 16 runs is ~0.3-1.2 s of CPU, a point-mass block of 8 x 32 runs ~3 s
 _ZONE_ROWS_PER_JOB = {"massspring": 8, "shell": 1}
 #: CPU seconds per run (rough, a quiet core), for the runner's longest-first order
-_ZONE_COST = {"massspring": 0.05, "shell": 0.5}
+_ZONE_COST = {"massspring": 0.0125, "shell": 0.05}
 
 
 def zone_rows(body: str, motor_forces, latch_radii, friction: float, dt: float):

@@ -28,6 +28,15 @@ __all__ = ["FigureDone", "make_figures", "MAX_WORKERS"]
 #: plotting and numerical stack in memory, ~0.3-1 GB)
 MAX_WORKERS = 32
 
+#: rough CPU seconds of the full figures that declare no cost of their own (measured in
+#: full runs, docs/cli.md), for the longest-first order only
+COST_HINTS = {
+    "fig2a_phase_regions": 60.0, "fig2b_phase_boundaries": 20.0, "fig4_efficiency": 25.0,
+    "si_pessimal": 8.0, "si_phase_H0": 5.0, "si_phase_H001": 5.0,
+    "release_beta10_tau0.01_H0.1": 3.0, "elastica_shapes": 10.0,
+    "nonlinear_vs_linear": 10.0, "nonlinear_filmstrip": 13.0,
+}
+
 # worker processes: one thread each for BLAS/OpenMP (the figures' linear algebra is small;
 # the processes are the parallelism), unless the user set these
 _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -106,6 +115,10 @@ def make_figures(figs: list[Figure], workdir: Path, quick: bool, *, workers: int
     return [done[f.name] for f in figs]
 
 
+def _cost(fig: Figure) -> float:
+    return COST_HINTS.get(fig.name, fig.cost) if fig.cost == 1.0 else fig.cost
+
+
 def _outdir(workdir: Path, name: str) -> Path:
     sub = Path(workdir) / name
     sub.mkdir(parents=True, exist_ok=True)
@@ -139,7 +152,7 @@ def _parallel(figs, workdir, quick, workers, finish, on_status):
     running: dict = {}     # future -> ("job", key) or ("fig", name)
     try:
         first = [(job.cost, "job", key) for key, job in jobs.items()]
-        first += [(by_name[n].cost, "fig", n) for n, keys in needs.items() if not keys]
+        first += [(_cost(by_name[n]), "fig", n) for n, keys in needs.items() if not keys]
         first.sort(key=lambda c: -c[0])  # longest first
 
         def submit_fig(name):
