@@ -167,3 +167,17 @@ def test_zone_map_in_row_blocks_is_the_whole_map(monkeypatch):
         whole = zone_map(make_body(body), F, R, friction=fl.ZONE_FRICTION, dt=1e-2)
         xr.testing.assert_identical(maps[title], whole)
     assert len(fl._zone_calls(n, 1e-2, True)[fl._ZONE_TITLES[1][1]]) == n  # shell: row blocks
+
+
+def test_cli_with_two_workers_writes_every_figure_and_its_timings(tmp_path, capsys):
+    names = ["si_release_protocols", "release_beta10_tau0.01_H0.1"]
+    assert main(["reproduce", "--quick", "--quiet", "--workers", "2", "-o", str(tmp_path),
+                 "--only", ",".join(names)]) == 0
+    rec = json.loads((tmp_path / "timings.json").read_text())
+    assert list(rec["figures"]) == names and rec["workers"] == 2  # the requested order
+    for name in names:
+        t = rec["figures"][name]
+        assert (tmp_path / f"{name}.png").stat().st_size > 0
+        assert t["cpu_s"] >= t["jobs_cpu_s"] == 0.0 and t["finished_at_s"] <= rec["total_wall_s"]
+    assert not list(tmp_path.glob(".lamsa-reproduce-*"))  # the private folders are gone
+    assert capsys.readouterr().err == ""
