@@ -28,7 +28,7 @@ def register(sub) -> None:
     p.add_argument("--workers", default=None, type=int,
                    help=f"worker processes (1 to {MAX_WORKERS}; 1: everything in this process; "
                         "default: the CPU count, at most 4, for a full run of several "
-                        "figures, 1 for --quick or one figure)")
+                        "figures or of one with several jobs, 1 for --quick)")
     # the progress display (which figure, how many left, elapsed) is on stderr, off with
     # --quiet or when stderr is not a terminal; each figure's time goes to DIR/timings.json
     p.set_defaults(func=run, _validate=validate, _own_progress=True)
@@ -53,10 +53,13 @@ def validate(args) -> None:
         raise UserError("-o/--output DIR is required (except with --list)")
 
 
-def _workers(args, n_figures: int) -> int:
+def _workers(args, figs: list) -> int:
     if args.workers is not None:
         return args.workers
-    if args.quick or n_figures < 2:  # seconds of work: starting processes costs more
+    # --quick: seconds of work, starting processes costs more; one figure without jobs:
+    # nothing to share out
+    n_tasks = sum(len(f.jobs(False)) if f.jobs is not None else 1 for f in figs)
+    if args.quick or n_tasks < 2:
         return 1
     return max(1, min(os.cpu_count() or 1, DEFAULT_MAX_WORKERS))
 
@@ -74,7 +77,7 @@ def run(args) -> int:
     unknown = [n for n in names if n not in figs]
     if unknown:
         raise UserError(f"unknown figure(s): {', '.join(unknown)}; see --list")
-    workers = _workers(args, len(names))
+    workers = _workers(args, [figs[n] for n in names])
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     # each figure is made in a private folder inside DIR, then its files are moved into
