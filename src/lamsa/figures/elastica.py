@@ -22,11 +22,16 @@ _LABELS = {10e3: r"$E = 10$ kPa", 9.25e3: r"$E = 9.25$ kPa", 14.9e3: r"$E = 14.9
 BETA_FLAT = 5.0 / 48.0  # SI eq:cond_betacrit: F0(beta) = 0 (latch_force changes sign)
 
 
-def _curve(E: float, quick: bool) -> dict:
-    """Dimensional force [mN] and energy [uJ] vs kappa0 [1/mm] for the modulus E [Pa]."""
+def _kappa(quick: bool) -> np.ndarray:
+    """The natural curvatures |kappa0| [1/m] of the curves."""
     # quick mode spans the same kappa0 range as the full figure (the sign change of the
     # linear force at small kappa0 shows in both), only coarser
-    kappa = (np.linspace(0.05, 2.2, 12) if quick else np.linspace(0.05, 2.2, 60)) * 1e3  # [1/m]
+    return (np.linspace(0.05, 2.2, 12) if quick else np.linspace(0.05, 2.2, 60)) * 1e3
+
+
+def _curve(E: float, kappa: np.ndarray) -> dict:
+    """Dimensional force [mN] and energy [uJ] vs kappa0 [1/mm] for the modulus E [Pa] at
+    the curvatures ``kappa`` [1/m]."""
     c = larva(modulus=E)
     r = c.results
     K_max = r["curvature_length"]
@@ -57,14 +62,16 @@ def _curves(quick: bool):
     them: computed once per ``lamsa reproduce`` run, where each is a job)."""
     from lamsa.figures import shared
 
-    return [shared(_curve, float(E), bool(quick)) for E in LARVA_MODULI.values()]
+    kappa = _kappa(quick)
+    return [shared(_curve, float(E), kappa) for E in LARVA_MODULI.values()]
 
 
 def _curve_jobs(quick: bool):
     from lamsa.figures import Job
 
     # ~25-50 s of CPU a modulus (60 non-linear latched states), quick ~1/5 of it
-    return [Job(_curve, (float(E), bool(quick)), cost=8.0 if quick else 40.0)
+    kappa = _kappa(quick)
+    return [Job(_curve, (float(E), kappa), cost=8.0 if quick else 40.0)
             for E in LARVA_MODULI.values()]
 
 
