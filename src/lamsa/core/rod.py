@@ -473,17 +473,19 @@ def _run_pieces(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals_of, latch, ic, co
     """:func:`_run` without frames, in pieces of growing length: ``fvals_of(a, b)`` gives the
     protocol at steps a..b.  The motion, reactions, V_com and the step of the event are
     those of one long run bit for bit (the state, the multipliers of the last step and the
-    protocol values carry over; the kernel's ``step0``); only the ledger's running sums
+    protocol values and the Newton predictor's history carry over; the kernel's ``step0``
+    and ``lam_hist``); only the ledger's running sums
     (columns 7, 8) are added piecewise (rounding-level differences)."""
     done, size, parts = 0, _FIRST_PIECE, []
     mu0 = mun = np.nan
+    lam_hist = np.zeros(2 * x.shape[0] + 3)  # the Newton predictor's history carries over
     e_off = w_off = 0.0
     while True:
         k = min(size, n_max - done)
         fv = fvals_of(done, done + k)
         nd, ev, ser, _, mu0, mun = _k.integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fv,
                                                 latch, ic, contact, k, stop, mu0, mun,
-                                                _NEWTON_TOL, 0, ledger, done)
+                                                _NEWTON_TOL, 0, ledger, done, lam_hist)
         if ledger and (e_off or w_off):
             ser[:, 7] += e_off
             ser[:, 8] += w_off

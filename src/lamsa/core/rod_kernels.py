@@ -25,12 +25,11 @@ __all__ = ["integrate", "bending_energy", "bending_forces", "bending_energy_prof
            "bending_forces_profiled"]
 
 
-@njit(cache=True, nogil=True)
-def _thomas(a, b, c, d, out):
-    """Solve a tridiagonal system (sub a, diag b, super c, rhs d) into ``out``."""
+@njit(cache=True, nogil=True, error_model="numpy")
+def _thomas_ws(a, b, c, d, out, cp, dp):
+    """Solve a tridiagonal system (sub a, diag b, super c, rhs d) into ``out``, with the
+    work arrays ``cp``, ``dp`` (length >= n) supplied: no allocation in a step loop."""
     n = b.shape[0]
-    cp = np.empty(n)
-    dp = np.empty(n)
     cp[0] = c[0] / b[0]
     dp[0] = d[0] / b[0]
     for i in range(1, n):
@@ -42,7 +41,14 @@ def _thomas(a, b, c, d, out):
         out[i] = dp[i] - cp[i] * out[i + 1]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
+def _thomas(a, b, c, d, out):
+    """Solve a tridiagonal system (sub a, diag b, super c, rhs d) into ``out``."""
+    n = b.shape[0]
+    _thomas_ws(a, b, c, d, out, np.empty(n), np.empty(n))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def _free_end_rows(sa, sb, sc, rhs, n):
     """End rows of the tridiagonal contact system in flight: no end multiplier (identity rows)."""
     sb[0] = 1.0
@@ -53,7 +59,7 @@ def _free_end_rows(sa, sb, sc, rhs, n):
     rhs[n + 1] = 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def bending_energy(x, z, kappa, ds):
     """Discrete bending energy sum_j (phi_j - kappa ds)^2/(2 ds) [E I/l]."""
     n = x.shape[0] - 1
@@ -68,7 +74,7 @@ def bending_energy(x, z, kappa, ds):
     return 0.5 * e / ds
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def bending_forces(x, z, kappa, ds, fx, fz):
     """Add minus the gradient of the bending energy to (fx, fz)."""
     n = x.shape[0] - 1
@@ -95,7 +101,7 @@ def bending_forces(x, z, kappa, ds, fx, fz):
         fz[j - 1] -= cj * paz
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def bending_energy_profiled(x, z, kap, B, ds):
     """sum_j B_j (phi_j - kap_j ds)^2/(2 ds): per-joint stiffness and natural curvature
     (issue 12, docs/profiled.md; arrays of length N+1, entries 1..N-1 used)."""
@@ -111,32 +117,43 @@ def bending_energy_profiled(x, z, kap, B, ds):
     return 0.5 * e / ds
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def bending_forces_profiled(x, z, kap, B, ds, fx, fz):
-    """Add minus the gradient of :func:`bending_energy_profiled` to (fx, fz)."""
+    """Add minus the gradient of :func:`bending_energy_profiled` to (fx, fz).
+
+    Each edge's (-e_z, e_x)/|e|^2 is computed once and carried to the next joint (the same
+    floating-point operations, in the same order, as computing it at both joints)."""
     n = x.shape[0] - 1
+    if n < 2:
+        return
+    ax = x[1] - x[0]
+    az = z[1] - z[0]
+    a2 = ax * ax + az * az
+    pax = -az / a2
+    paz = ax / a2
     for j in range(1, n):
-        ax = x[j] - x[j - 1]
-        az = z[j] - z[j - 1]
         bx = x[j + 1] - x[j]
         bz = z[j + 1] - z[j]
         phi = math.atan2(ax * bz - az * bx, ax * bx + az * bz)
         cj = B[j] * (phi - kap[j] * ds) / ds
-        a2 = ax * ax + az * az
         b2 = bx * bx + bz * bz
+        # d(alpha_b)/d r_{j+1} = (-bz, bx)/|b|^2 ; d(alpha_a)/d r_j = (-az, ax)/|a|^2
         pbx = -bz / b2
         pbz = bx / b2
-        pax = -az / a2
-        paz = ax / a2
+        # phi = alpha_b - alpha_a
         fx[j + 1] -= cj * pbx
         fz[j + 1] -= cj * pbz
         fx[j] -= cj * (-pbx - pax)
         fz[j] -= cj * (-pbz - paz)
         fx[j - 1] -= cj * pax
         fz[j - 1] -= cj * paz
+        ax = bx
+        az = bz
+        pax = pbx
+        paz = pbz
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _forces(x, z, m, kap, B, ds, g, latch, ic, fx, fz):
     n = x.shape[0] - 1
     for j in range(n + 1):
@@ -146,7 +163,7 @@ def _forces(x, z, m, kap, B, ds, g, latch, ic, fx, fz):
     bending_forces_profiled(x, z, kap, B, ds, fx, fz)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _tangents(x, z, tx, tz):
     n = x.shape[0] - 1
     for j in range(n + 1):
@@ -159,7 +176,7 @@ def _tangents(x, z, tx, tz):
         tz[j] = dz / r
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _drag_power(vx, vz, m, tx, tz, H):
     """Dissipated power sum_j m_j H_j v.(I - t t/2).v [E I/(l t0)] (H_j per node)."""
     p = 0.0
@@ -169,7 +186,7 @@ def _drag_power(vx, vz, m, tx, tz, H):
     return p
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _kick_system(x, z, tx, tz, w, an_, at_, dt, vhx, vhz, fx, fz, contact, n,
                  cxx, cxz, czz, vx, vz, dxe, dze, sa, sb, sc, rhs):
     """Second half kick of the RATTLE step: the drag-implicit predicted velocities
@@ -228,9 +245,10 @@ def _kick_system(x, z, tx, tz, w, an_, at_, dt, vhx, vhz, fx, fz, contact, n,
     sc[n + 1] = 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contact,
-              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every, ledger=True, step0=0):
+              n_max, stop, mu0_prev, mun_prev, newton_tol, frame_every, ledger=True, step0=0,
+              lam_hist=None):
     """Advance the rod with RATTLE until a stop event or ``n_max`` steps.
 
     Parameters
@@ -269,6 +287,13 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         Index of the first step in a run continued in pieces (the state, ``fvals`` and
         ``mu0_prev``/``mun_prev`` those of step ``step0``): the stop events are tested from
         global step 1 on, so pieces reproduce one long run exactly.
+    lam_hist : ndarray (2 N + 5,), optional
+        The predictor's history of the position multipliers, updated in place: [count,
+        lambda of the last step (N + 2), of the step before (N + 2)].  Pass the same array
+        to every piece of a run continued in pieces (zeros at the start); None: a fresh
+        history.  The Newton solve for the multipliers of each step starts from the linear
+        extrapolation 2 lambda_{n-1} - lambda_{n-2} (lambda_{n-1} on the second step, 0 on
+        the first): one tridiagonal solve per step instead of two (docs/nonlinear.md).
 
     Returns
     -------
@@ -302,11 +327,17 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
     dxe = np.empty(n)
     dze = np.empty(n)
     lam = np.zeros(nc)
+    if lam_hist is None:
+        hist = np.zeros(2 * nc + 1)
+    else:
+        hist = lam_hist
     dl = np.empty(nc)
     sa = np.empty(nc)
     sb = np.empty(nc)
     sc = np.empty(nc)
     rhs = np.empty(nc)
+    cpw = np.empty(nc)  # work arrays of the tridiagonal solves
+    dpw = np.empty(nc)
     vhx = np.empty(n + 1)
     vhz = np.empty(n + 1)
     # C_j = (dt/2) w_j A_j^{-1}, A_j^{-1} = an I + (at - an) t t^T
@@ -371,51 +402,75 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         for i in range(n):
             dxe[i] = x[i + 1] - x[i]
             dze[i] = z[i + 1] - z[i]
-        # ---- Newton for the position multipliers
+        # ---- Newton for the position multipliers, from the predictor (a retry from 0 if
+        # that fails to converge)
+        count = hist[0]
         for k in range(nc):
-            lam[k] = 0.0
+            if count >= 2.0:
+                lam[k] = 2.0 * hist[1 + k] - hist[1 + nc + k]
+            elif count >= 1.0:
+                lam[k] = hist[1 + k]
+            else:
+                lam[k] = 0.0
         ok = False
-        for _it in range(50):
-            # positions from lam
-            for j in range(n + 1):
-                gx = 0.0
-                gz = 0.0
-                if j > 0:
-                    gx += 2.0 * lam[j] * dxe[j - 1]  # edge j-1 has index j in lam
-                    gz += 2.0 * lam[j] * dze[j - 1]
-                if j < n:
-                    gx -= 2.0 * lam[j + 1] * dxe[j]
-                    gz -= 2.0 * lam[j + 1] * dze[j]
-                if contact and j == 0:
-                    gz += lam[0]
-                if contact and j == n:
-                    gz += lam[n + 1]
-                xn[j] = xs[j] - h * w[j] * gx
-                zn[j] = zs[j] - h * w[j] * gz
-            # residual first: the converged pass (one of ~2 per step) needs no matrix
-            res = 0.0
+        dd = ds * ds
+        for _it in range(100):
+            if _it == 50:  # the predictor failed: restart from lam = 0
+                if count == 0.0:
+                    break
+                count = 0.0
+                for k in range(nc):
+                    lam[k] = 0.0
+            # positions from lam (lam = 0: the positions are xs exactly)
+            if (_it == 0 or _it == 50) and count == 0.0:
+                for j in range(n + 1):
+                    xn[j] = xs[j]
+                    zn[j] = zs[j]
+            else:
+                for j in range(n + 1):
+                    gx = 0.0
+                    gz = 0.0
+                    if j > 0:
+                        gx += 2.0 * lam[j] * dxe[j - 1]  # edge j-1 has index j in lam
+                        gz += 2.0 * lam[j] * dze[j - 1]
+                    if j < n:
+                        gx -= 2.0 * lam[j + 1] * dxe[j]
+                        gz -= 2.0 * lam[j + 1] * dze[j]
+                    if contact and j == 0:
+                        gz += lam[0]
+                    if contact and j == n:
+                        gz += lam[n + 1]
+                    xn[j] = xs[j] - h * w[j] * gx
+                    zn[j] = zs[j] - h * w[j] * gz
+            # residual first: the converged pass (one of ~2 per step) needs no matrix;
+            # max |g_i|/ds^2 = (max |g_i|)/ds^2 exactly (rounding is monotone)
+            gmax = 0.0
             for i in range(n):
                 Dx = xn[i + 1] - xn[i]
                 Dz = zn[i + 1] - zn[i]
-                gi = Dx * Dx + Dz * Dz - ds * ds
-                res = max(res, abs(gi) / (ds * ds))
+                gi = Dx * Dx + Dz * Dz - dd
+                gmax = max(gmax, abs(gi))
                 rhs[i + 1] = -gi
+            res = gmax / dd
             if contact:
-                res = max(res, abs(zn[0]) / ds, abs(zn[n]) / ds)
+                res = max(res, max(abs(zn[0]), abs(zn[n])) / ds)
             if res < newton_tol:
                 ok = True
                 break
+            c4 = 4.0 * h
             for i in range(n):
                 Dx = xn[i + 1] - xn[i]
                 Dz = zn[i + 1] - zn[i]
                 k = i + 1
-                sb[k] = -4.0 * h * (w[i] + w[i + 1]) * (Dx * dxe[i] + Dz * dze[i])
-                sc[k] = 4.0 * h * w[i + 1] * (Dx * dxe[i + 1] + Dz * dze[i + 1]) if i < n - 1 else 0.0
-                sa[k] = 4.0 * h * w[i] * (Dx * dxe[i - 1] + Dz * dze[i - 1]) if i > 0 else 0.0
-                if i == 0:
-                    sa[k] = 2.0 * h * w[0] * Dz if contact else 0.0
-                if i == n - 1:
-                    sc[k] = -2.0 * h * w[n] * Dz if contact else 0.0
+                sb[k] = -c4 * (w[i] + w[i + 1]) * (Dx * dxe[i] + Dz * dze[i])
+                if i < n - 1:
+                    sc[k] = c4 * w[i + 1] * (Dx * dxe[i + 1] + Dz * dze[i + 1])
+                if i > 0:
+                    sa[k] = c4 * w[i] * (Dx * dxe[i - 1] + Dz * dze[i - 1])
+            Dz0 = zn[1] - zn[0]
+            DzN = zn[n] - zn[n - 1]
+            sa[1] = 2.0 * h * w[0] * Dz0 if contact else 0.0
+            sc[n] = -2.0 * h * w[n] * DzN if contact else 0.0
             if contact:
                 rhs[0] = -zn[0]
                 sb[0] = -h * w[0]
@@ -427,12 +482,16 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
                 _free_end_rows(sa, sb, sc, rhs, n)
             sa[0] = 0.0
             sc[n + 1] = 0.0
-            _thomas(sa, sb, sc, rhs, dl)
+            _thomas_ws(sa, sb, sc, rhs, dl, cpw, dpw)
             for k in range(nc):
                 lam[k] += dl[k]
         if not ok:
             event = -1
             break
+        for k in range(nc):
+            hist[1 + nc + k] = hist[1 + k]
+            hist[1 + k] = lam[k]
+        hist[0] = min(hist[0] + 1.0, 2.0)
         # ---- reaction at time step*dt (average of the two RATTLE multipliers)
         if contact:
             if math.isnan(mu0):
@@ -461,7 +520,7 @@ def integrate(x, z, vx, vz, m, ds, kappa, B, g, H, dt, fvals, latch0, ic, contac
         # ---- second half kick: implicit drag, velocity constraints
         _kick_system(x, z, tx, tz, w, an_, at_, dt, vhx, vhz, fx, fz, contact, n,
                      cxx, cxz, czz, vx, vz, dxe, dze, sa, sb, sc, rhs)
-        _thomas(sa, sb, sc, rhs, dl)
+        _thomas_ws(sa, sb, sc, rhs, dl, cpw, dpw)
         # v = vt~ - C G^T mu
         for j in range(n + 1):
             gx = 0.0
