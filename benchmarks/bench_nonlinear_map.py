@@ -9,13 +9,21 @@ scaled to the 4096 points and divided by the cores -- i.e. what the map would co
 independent calls in parallel.  Also printed: the ``lamsa nonlinear`` default per point
 (with the flight to the apex), which is what a user looping over the CLI would pay.
 
-Usage: ``python benchmarks/bench_nonlinear_map.py [--small]`` (``--small``: 16 x 16).
+``--before SRC`` also runs the same map with the lamsa source tree at SRC (e.g. ``git
+archive 627b898 src | tar -x -C /tmp/old``, then ``--before /tmp/old/src``: the code before
+the issue-20 kernel work) in a subprocess, in the same run, and prints the CPU ratio
+before/after (CPU of the child, so the load of the machine cancels as far as it can).
+
+Usage: ``python benchmarks/bench_nonlinear_map.py [--small] [--before SRC]`` (``--small``:
+16 x 16).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -30,10 +38,37 @@ def axes(n):
     return np.linspace(0.05, 6.0, n), np.geomspace(0.005, 0.5, n)
 
 
+_CHILD = """
+import time, numpy as np
+from lamsa.nonlinear_map import nonlinear_map
+K, tau = np.linspace(0.05, 6.0, {n}), np.geomspace(0.005, 0.5, {n})
+nonlinear_map(K[:1], tau[:1], beta={beta!r}, H={H!r}, n_segments={N})
+c = time.process_time()
+ds = nonlinear_map(K, tau, beta={beta!r}, H={H!r}, n_segments={N})
+print(time.process_time() - c)
+np.save({out!r}, np.stack([ds["t_jump"].values, ds["efficiency_percent"].values,
+                            ds["t_jump_error"].values, ds["efficiency_error"].values]))
+"""
+
+
+def run_before(src, n):
+    """CPU seconds of the map with the source tree ``src`` (a subprocess) and its answers."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "before.npy")
+        code = _CHILD.format(n=n, beta=BETA, H=H, N=N, out=out)
+        env = dict(os.environ, PYTHONPATH=str(src))
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True)
+        return float(r.stdout.strip().splitlines()[-1]), np.load(out)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--small", action="store_true", help="16 x 16 instead of 64 x 64")
     ap.add_argument("--sample", type=int, default=24, help="baseline points sampled")
+    ap.add_argument("--before", default=None, help="an older lamsa src/ tree to compare with")
     a = ap.parse_args()
     n = 16 if a.small else 64
     K, tau = axes(n)
@@ -69,9 +104,26 @@ def main() -> int:
     cli = (time.process_time() - c) / 4
     print(f"lamsa nonlinear default (flight to the apex, error estimate): {cli * 1e3:.0f} ms "
           f"CPU per point -> {cli * ds['jumped'].size / cores:.0f} s for the map")
+    goal = (f"goal 60 s wall: {'met' if wall < 60 else 'NOT met'} ({wall:.1f} s wall, "
+            f"{cpu:.1f} s CPU on {cores} cores at load {load0:.1f})" if n == 64 else
+            "(the 60 s goal is for 64 x 64)")
     print(f"ratio baseline / map (wall) = {base / wall:.2f}; CPU ratio = "
-          f"{per_point * ds['jumped'].size / cpu:.2f}; goal 60 s: "
-          f"{'met' if wall < 60 else 'NOT met'} ({wall:.1f} s)")
+          f"{per_point * ds['jumped'].size / cpu:.2f}; {goal}")
+    if a.before:
+        load1 = os.getloadavg()[0]
+        cpu_old, old = run_before(a.before, n)
+        c = time.process_time()
+        nonlinear_map(K, tau, beta=BETA, H=H, n_segments=N)
+        cpu_new = time.process_time() - c
+        new = np.stack([ds["t_jump"].values, ds["efficiency_percent"].values])
+        dt_rel = np.nanmax(np.abs(new[0] - old[0]) / old[0])
+        de_rel = np.nanmax(np.abs(new[1] - old[1]) / old[1])
+        within = bool(np.all(np.abs(new[0] - old[0]) <= ds["t_jump_error"].values)
+                      and np.all(np.abs(new[1] - old[1]) <= ds["efficiency_error"].values))
+        print(f"before ({a.before}), same run, load {load1:.1f}: map CPU {cpu_old:.1f} s; "
+              f"this code again: {cpu_new:.1f} s; CPU ratio before/after = "
+              f"{cpu_old / cpu_new:.2f}; answers: max relative change t_jump {dt_rel:.1e}, "
+              f"efficiency {de_rel:.1e}, within the error estimates: {within}")
     return 0
 
 
