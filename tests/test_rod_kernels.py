@@ -57,3 +57,24 @@ def test_newton_predictor_agrees_with_cold_start(K, tau, H):
     # the motion itself (V_com) to ~1e-11 relative (measured <= 8e-12 over these cases)
     V = [r[2][:n, 2] for r in runs]
     assert np.max(np.abs(V[0] - V[1])) <= 1e-9 * np.max(np.abs(V[0]))
+
+
+def test_turning_angle_equals_atan2_to_rounding():
+    """The joints' turning angle: a Taylor series of atan for |y| <= x/8 (beyond the
+    paper; rod_kernels._turn), math.atan2 elsewhere."""
+    import math
+
+    from numba import njit
+
+    turn = njit(lambda y, x: k._turn(y, x))
+    rng = np.random.default_rng(0)
+    t = np.concatenate([rng.uniform(-0.125, 0.125, 20000), rng.uniform(-1e-6, 1e-6, 2000),
+                        [0.0, -0.0, 0.125, -0.125, 1e-300]])
+    x = rng.uniform(1e-5, 1.0, t.size)
+    for yi, xi in zip(t * x, x):
+        want = math.atan2(yi, xi)
+        # series truncated at t^17 (< 3e-17 relative) plus the rounding of ~10 operations:
+        # measured <= 1.01 ulp; 2 ulp (4.5e-16 relative) is the bound asserted
+        assert abs(turn(yi, xi) - want) <= 4.5e-16 * abs(want)
+    for yi, xi in ((1.0, 1.0), (0.2, 1.0), (-3.0, 1.0), (0.1, -1.0), (1.0, 0.0)):
+        assert turn(yi, xi) == math.atan2(yi, xi)  # outside the series' range: atan2 itself

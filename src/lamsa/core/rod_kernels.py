@@ -100,6 +100,26 @@ def _free_end_rows(sa, sb, sc, rhs, n):
     rhs[n + 1] = 0.0
 
 
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _turn(y, x):
+    """atan2(y, x) for the small turning angles of a joint (|y| <= x/8): the Taylor series of
+    atan(y/x) to t^17 (truncation < 3e-17 relative, below rounding); math.atan2 otherwise."""
+    if x > 0.0 and 8.0 * abs(y) <= x:
+        t = y / x
+        u = t * t
+        p = (1.0 / 17.0)
+        p = p * u - 1.0 / 15.0
+        p = p * u + 1.0 / 13.0
+        p = p * u - 1.0 / 11.0
+        p = p * u + 1.0 / 9.0
+        p = p * u - 1.0 / 7.0
+        p = p * u + 1.0 / 5.0
+        p = p * u - 1.0 / 3.0
+        return t + t * u * p
+    return math.atan2(y, x)
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def bending_energy(x, z, kappa, ds):
     """Discrete bending energy sum_j (phi_j - kappa ds)^2/(2 ds) [E I/l]."""
@@ -175,7 +195,7 @@ def bending_forces_profiled(x, z, kap, B, ds, fx, fz):
     for j in range(1, n):
         bx = x[j + 1] - x[j]
         bz = z[j + 1] - z[j]
-        phi = math.atan2(ax * bz - az * bx, ax * bx + az * bz)
+        phi = _turn(ax * bz - az * bx, ax * bx + az * bz)
         cj = B[j] * (phi - kap[j] * ds) / ds
         b2 = bx * bx + bz * bz
         # d(alpha_b)/d r_{j+1} = (-bz, bx)/|b|^2 ; d(alpha_a)/d r_j = (-az, ax)/|a|^2
