@@ -19,6 +19,11 @@ What is compared, exactly (docs/nonlinear.md "Speed and the PyElastica compariso
    time: a lower bound of the ratio for the full jump, since PyElastica would still need
    the latched-state solve, the unilateral contact and the latch (Python-level forcing).
 
+Not benchmarked: the full jump (latched state, release, contact, lift-off) in PyElastica too:
+it has no latched-state solver, no monitored unilateral contact and no lift-off event, so
+that would time Python-level custom forcing and a penalty floor written here, a different
+contact model (docs/nonlinear.md "Speed and the PyElastica comparison").
+
 PyElastica is optional (``pip install pyelastica``; not a lamsa dependency): without it only
 our times are printed.  Prints every time, the agreement of a(t), and the ratios.
 """

@@ -50,7 +50,8 @@ def _tridiag_twisted(a, b, c, d, out, cp, dp):
     The same pivots as :func:`_thomas_ws` from each end, so as stable for these systems
     (no pivoting in either); the two recurrences are independent, so a core runs them side
     by side: ~1.5x faster than the one-ended sweep at N = 64 (measured), with answers
-    equal to it up to rounding.  Hand-written: no library solves small banded systems
+    equal to it up to rounding.  Beyond the paper (docs/nonlinear.md "Dynamics").
+    Hand-written: no library solves small banded systems
     inside a compiled step loop without allocating (scipy's solve_banded is Python-level).
     """
     n = b.shape[0]
@@ -100,11 +101,13 @@ def _free_end_rows(sa, sb, sc, rhs, n):
     rhs[n + 1] = 0.0
 
 
-
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _turn(y, x):
     """atan2(y, x) for the small turning angles of a joint (|y| <= x/8): the Taylor series of
-    atan(y/x) to t^17 (truncation < 3e-17 relative, below rounding); math.atan2 otherwise."""
+    atan(y/x) to t^17 (truncation < 1e-17 relative, below rounding; measured within 1.01 ulp of
+    math.atan2), math.atan2 otherwise.  Beyond the paper (docs/nonlinear.md "Maps over
+    (K, tau)").  Hand-written because the libm call cannot be inlined into the force loop:
+    ~9 % of a step at N = 64."""
     if x > 0.0 and 8.0 * abs(y) <= x:
         t = y / x
         u = t * t
