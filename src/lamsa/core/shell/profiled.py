@@ -83,6 +83,12 @@ TAU_RANGE = (1e-4, 100.0)
 H_PROFILE_MAX = 1000.0
 #: relative change of T_jump between the two resolutions accepted as "resolved"
 RESOLUTION_RTOL = 1e-4
+#: with the default basis, profiled_jump refines N -> 3N/2 while two resolutions disagree,
+#: up to this degree (96 -> 144 -> 216; the mass matrix stays positive definite to rounding
+#: at the thinnest profile accepted; docs/profiled.md section 5)
+ADAPTIVE_N_GRID_MAX = 216
+#: smallest 1/lambda kept, relative to the fundamental's (see _discretise)
+MODE_RATIO_MIN = 1e-17
 
 
 # ------------------------------------------------------------------------- profiles
@@ -371,10 +377,17 @@ def _discretise(profile: Profile, n_grid: int) -> _Discretisation:
     # M is badly conditioned (its eigenvalues 1/lambda span ~ N^8), K is not (the basis is
     # orthonormal in int phi'' phi'', t^3 only reweights it): solve M u = (1/lambda) K u
     inv_lam, U = sla.eigh(M, K)
-    if not np.all(inv_lam > 0):
+    if not inv_lam[np.argmax(inv_lam)] > 0:
         raise RuntimeError(f"profiled mass matrix not positive definite (n_grid={N})")
     order = np.argsort(inv_lam)[::-1]
     inv_lam, U = inv_lam[order], U[:, order]
+    # the top discrete eigenvalues of a Legendre basis are spectral outliers (lambda ~ N^8, not
+    # the physical n^4): 1/lambda spans ~1e15 at N = 96 and reaches rounding (even a negative
+    # value) at N >= 144 for the thinnest profiles.  Modes below MODE_RATIO_MIN of the
+    # fundamental's 1/lambda (omega > ~3e9) are dropped: quasi-static for every accepted tau,
+    # their share of the release (the velocity kick w_hat/(tau omega)) is below rounding
+    keep = inv_lam > MODE_RATIO_MIN * inv_lam[0]
+    inv_lam, U = inv_lam[keep], U[:, keep]
     lam = 1.0 / inv_lam
     Psi = U / np.sqrt(inv_lam)  # M-orthonormal, K-diagonal (Psi^T K Psi = Lambda)
     Ehat = Psi.T @ E @ Psi
@@ -943,6 +956,13 @@ def profiled_jump(beta: float, tau: float, H: float, sign: int = -1, thickness=(
     rel, search, t, V, no_jump_ok = _galerkin_jump(beta, tau, H, sign, prof, N)
     if error_estimate:
         rel2, search2, t2, V2, _ = _galerkin_jump(beta, tau, H, sign, prof, N2)
+        # default basis: refine (x 3/2, up to ADAPTIVE_N_GRID_MAX) while the two resolutions
+        # disagree (docs/profiled.md section 5: fast releases at thin points converge slowly)
+        while (n_grid is None and N < ADAPTIVE_N_GRID_MAX
+               and not _resolved(search, t, search2, t2)):
+            search2, t2 = search, t
+            N2, N = N, min(ADAPTIVE_N_GRID_MAX, (3 * N) // 2)
+            rel, search, t, V, no_jump_ok = _galerkin_jump(beta, tau, H, sign, prof, N)
     else:  # no second basis: nothing to compare with
         search2, t2 = search, t
     st = rel.statics
@@ -992,6 +1012,15 @@ def profiled_jump(beta: float, tau: float, H: float, sign: int = -1, thickness=(
         beta, tau, H, sign, st.F0, E0, False, math.nan, math.nan, 0.0, 0.0,
         float(search.min_sample), float(search.lower_bound), rel.mu.size // 2, "converged", math.nan, math.nan, certified,
         _jump.STATUS_OK if certified else _jump.STATUS_UNDETERMINED, msg, n_evals, **common)
+
+
+def _resolved(search, t, search2, t2) -> bool:
+    """Two resolutions agree: both jump with T_jump within RESOLUTION_RTOL, or neither."""
+    if search.found != search2.found:
+        return False
+    if not search.found:
+        return True
+    return abs(t - t2) <= RESOLUTION_RTOL * max(t, 1e-3)
 
 
 def _margin(rel: ProfiledRelease, t_jump: float) -> float:
