@@ -19,12 +19,14 @@ import os
 import sys
 import time
 
+import scipy.linalg  # noqa: F401  (loaded before any BLAS limit, as lamsa.design does)
 from threadpoolctl import threadpool_limits
 
 from lamsa.core.shell.jump import jump
 from lamsa.core.shell.profiled import Profile, profiled_jump
 
-CASES = [(10.0, 0.01, 0.1), (1.0, 0.05, 0.1), (10.0, 0.2, 0.0), (10.0, 0.05, 3.0)]
+CASES = [(10.0, 0.01, 0.1), (1.0, 0.05, 0.1), (10.0, 0.2, 0.0), (10.0, 0.05, 3.0),
+         (1.0, 1e-3, 0.1), (10.0, 10.0, 0.1)]  # fast release; slow release, no jump
 PROFILES = [Profile((0.3, -0.1), (0.2,)), Profile((-0.2, 0.1, 0.05, 0.02), ())]
 _FRESH = itertools.count(1)
 
@@ -47,11 +49,12 @@ def best_of(func, repeat=5):
 
 def one_evaluation() -> None:
     print("1. one evaluation (profiled_jump, error_estimate=False, eigenproblem cached)")
-    print(f"{'beta':>5} {'tau':>6} {'H':>5} {'profile':>28} {'uniform jump':>13} "
-          f"{'profiled':>10} {'(cpu)':>8} {'new profile':>12} {'ratio':>6}")
+    print(f"{'beta':>5} {'tau':>6} {'H':>5} {'profile':>28} {'uniform jump':>13} {'(cpu)':>8} "
+          f"{'profiled':>10} {'(cpu)':>8} {'new profile':>12} {'cpu ratio':>9}")
     worst = worst_cpu = 0.0
     for beta, tau, H in CASES:
         t_u, _ = best_of(lambda b=beta, t=tau, h=H: jump(b, t, h))
+        c_u = CPU["last"]
         for prof in PROFILES:
             profiled_jump(beta, tau, H, -1, prof)  # build and cache the eigenproblems
             t_f, r = best_of(lambda b=beta, t=tau, h=H, p=prof: profiled_jump(
@@ -68,8 +71,9 @@ def one_evaluation() -> None:
             worst = max(worst, t_f)
             worst_cpu = max(worst_cpu, c_f)
             label = f"b={prof.thickness}"[:28]
-            print(f"{beta:5g} {tau:6g} {H:5g} {label:>28} {t_u * 1e3:11.1f}ms "
-                  f"{t_f * 1e3:8.1f}ms {c_f * 1e3:6.1f}ms {t_n * 1e3:10.1f}ms {t_f / t_u:6.2f}")
+            print(f"{beta:5g} {tau:6g} {H:5g} {label:>28} {t_u * 1e3:11.1f}ms {c_u * 1e3:6.1f}ms "
+                  f"{t_f * 1e3:8.1f}ms {c_f * 1e3:6.1f}ms {t_n * 1e3:10.1f}ms "
+                  f"{c_f / max(c_u, 1e-9):9.2f}")
     print(f"   worst cached evaluation {worst * 1e3:.1f} ms wall, {worst_cpu * 1e3:.1f} ms CPU "
           f"(goal < 20 ms)")
 
@@ -82,16 +86,18 @@ def design_run() -> None:
                  modulus="4 GPa", density="1380 kg/m^3", release_time="1 ms", damping=0.1)
     t_u, _ = best_of(lambda: jump(*[float(dev.groups()[k]) for k in ("beta", "tau",
                                                                      "damping")]))
+    c_u = CPU["last"]
     t0, c0 = time.perf_counter(), time.process_time()
     res = lamsa.design(dev, "efficiency", ("thickness_profile", "curvature_profile"),
                        n_coefficients=2, model="linear")
     dt = time.perf_counter() - t0
     dc = time.process_time() - c0
     print("2. linear design run, 4 profile coefficients (default maxiter 20, popsize 8)")
-    print(f"   {dt:.1f} s wall, {dc:.1f} s CPU for {res.n_evaluations} evaluations ({dt / res.n_evaluations * 1e3:.1f}"
-          f" ms each; one uniform jump {t_u * 1e3:.1f} ms, ratio "
-          f"{dt / res.n_evaluations / t_u:.2f}); efficiency {res.objective_start:.2f} -> "
-          f"{res.objective_optimum:.2f} % (goal < 60 s)")
+    n = res.n_evaluations
+    print(f"   {dt:.1f} s wall, {dc:.1f} s CPU for {n} evaluations ({dc / n * 1e3:.1f} ms CPU "
+          f"each; one uniform jump {c_u * 1e3:.1f} ms CPU, ratio {dc / n / max(c_u, 1e-9):.2f});"
+          f" efficiency {res.objective_start:.2f} -> {res.objective_optimum:.2f} % "
+          f"(goal < 60 s)")
 
 
 def main() -> None:

@@ -164,12 +164,15 @@ def design_profile(beta: float, tau: float, H: float, *, objective: str = "effic
 
     def f(x):
         b, a = split(x)
-        res = profiled_jump(beta, tau, H, sign, b, a, error_estimate=False)
+        # the search as lamsa.design's: the series to SEARCH_RTOL, the Galerkin model at
+        # SEARCH_N_GRID without the resolution check; the optimum is re-solved at the defaults
+        res = profiled_jump(beta, tau, H, sign, b, a, error_estimate=False,
+                            rtol=SEARCH_RTOL, n_grid=SEARCH_N_GRID if any(b) else None)
         return _objective_value(res, objective, beta)
 
     x0 = np.zeros(nt + nc)
     with _one_blas_thread():
-        f0 = f(x0)
+        f0 = _objective_value(profiled_jump(beta, tau, H, sign, (), ()), objective, beta)
         x, fx, n = optimise(f, [(-bound, bound)] * (nt + nc), feasible, x_start=x0,
                             seed=seed, maxiter=maxiter, popsize=popsize)
         b, a = split(x)
@@ -651,7 +654,11 @@ class _Problem:
                                   and math.isfinite(run.jump_height_rod) else 0.0),
                 "efficiency_percent": float(run.efficiency_percent) if run.jumped else 0.0,
                 "certified": bool(run.liftoff_certified), "message": run.message,
-                "n_segments": run.n_segments})
+                "n_segments": run.n_segments,
+                # the rod's Richardson estimate (N/2, N/4, N/8 segments) at the start and
+                # the optimum [percentage points]; None in the search (docs/design.md)
+                "efficiency_error_percent": (float(run.efficiency_error) if final
+                                             and run.jumped else None)})
             bad = self._check(ans, strict=not final)
             if bad:
                 return {**ans, "feasible": False, "reason": bad, "objective": -math.inf}
@@ -681,6 +688,12 @@ def _one_blas_thread():
     """One BLAS thread while designing: every evaluation of a thickness profile solves a
     new dense eigenproblem of size ~2 n_grid, far too small to gain from threads; on a
     busy 2-core machine a threaded BLAS made them 10-25x slower (measured, docs/design.md)."""
+    # threadpoolctl limits the BLAS libraries loaded when the limit is set: scipy.linalg
+    # brings its own OpenBLAS, and the profiled model imports it lazily (issue 20), so load it
+    # first (measured: without this the eigenproblems of a design run kept 2 threads and one
+    # evaluation cost 220 ms CPU instead of 24 ms at load ~12)
+    import scipy.linalg  # noqa: F401
+
     try:
         from threadpoolctl import threadpool_limits
     except ImportError:  # pragma: no cover - a declared dependency

@@ -121,6 +121,7 @@ def _cos_series(coef: tuple[float, ...], X, derivative: int = 0) -> np.ndarray:
     return out
 
 
+@lru_cache(maxsize=1024)
 def _min_on_unit(coef: tuple[float, ...]) -> float:
     """Minimum of 1 + sum a_k cos(2 pi k X) over [0, 1/2] (dense sampling + polish)."""
     if not coef:
@@ -340,26 +341,36 @@ class _Matrices:
     c_q: np.ndarray
 
 
-@lru_cache(maxsize=256)
-def _galerkin_matrices(profile: Profile, n_grid: int) -> _Matrices:
+@lru_cache(maxsize=16)
+def _basis_at_nodes(N: int, nq: int):
+    """The half-strip basis and its second X-derivative at nq Gauss points (profile-free,
+    cached: a design run meets a new profile at every step, the same N and nq)."""
     from scipy.special import roots_legendre
 
     from .numerical import half_strip_basis
 
-    N = n_grid
     C = half_strip_basis(N)
+    xi, w = roots_legendre(nq)
+    Phi = npleg.legval(xi, C.T)  # (nb, nq)
+    Phi2 = 16.0 * npleg.legval(xi, npleg.legder(C, m=2, axis=1).T)
+    for a in (C, xi, w, Phi, Phi2):
+        a.setflags(write=False)
+    return C, xi, w, Phi, Phi2
+
+
+@lru_cache(maxsize=256)
+def _galerkin_matrices(profile: Profile, n_grid: int) -> _Matrices:
+    N = n_grid
     K_max = max(len(profile.thickness), len(profile.curvature), 1)
     # t^3 c phi_i'' phi_j'' is a polynomial of degree 2N - 4 times an entire function whose
     # Chebyshev content on [0, 1/2] ends near degree ~ 3 pi K_max: 2 N + 8 K_max + 40 Gauss
     # points integrate it to rounding (checked by doubling in the tests)
     nq = 2 * N + 8 * K_max + 40
-    xi, w = roots_legendre(nq)
+    C, xi, w, Phi, Phi2 = _basis_at_nodes(N, nq)
     X = 0.25 * (1.0 + xi)
     wX = 0.25 * w
     t = profile.t(X)
     c = profile.c(X)
-    Phi = npleg.legval(xi, C.T)  # (nb, nq)
-    Phi2 = 16.0 * npleg.legval(xi, npleg.legder(C, m=2, axis=1).T)
     M = (Phi * (wX * t)) @ Phi.T
     E = (Phi * wX) @ Phi.T
     K = (Phi2 * (wX * t**3)) @ Phi2.T
@@ -846,7 +857,10 @@ def _search_release(rel: ProfiledRelease):
     # slow release, up to tau = 10) after; the Lipschitz bound certifies every step anyway
     h_fast = min(1.0 / math.pi**2, rel.tau if rel.tau > 0 else 1.0) / 40.0
     h_slow = max(1.0 / math.pi**2, min(rel.tau, 10.0)) / 40.0
-    t_split = 10.0 * rel.tau
+    # a fast release (tau < 1/pi^2) is sampled finely for 10 tau; a slow one at h_slow from
+    # the start (the steps shrink by themselves where R nears 0; was 250 samples per
+    # fundamental period over 10 tau: 24 ms at tau = 10, 219 ms at tau = 100, docs/profiled.md)
+    t_split = 10.0 * rel.tau if rel.tau < 1.0 / math.pi**2 else 0.0
     # time after which the transient bound proves R > 0
     target = rel.R_inf
     t_star = math.inf
