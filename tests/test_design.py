@@ -207,3 +207,16 @@ def test_design_nonlinear_rod_respects_constraints():
     assert res.optimum["length_m"] == pytest.approx(float(start["length"]), rel=1e-15)
     data = design_figure_data(res)
     assert data["optimum"]["reaction"]["R_N"].size > 10
+
+
+def test_one_blas_thread_reaches_scipys_openblas():
+    # scipy.linalg brings its own OpenBLAS, imported lazily by the profiled model: the limit
+    # must cover it (it did not: a design evaluation cost 220 ms CPU instead of 24 ms)
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from lamsa.designer import _one_blas_thread
+
+    with _one_blas_thread():
+        import scipy.linalg  # noqa: F401
+
+        blas = [i for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+        assert blas and all(i["num_threads"] == 1 for i in blas)
