@@ -12,10 +12,13 @@ The small-grid path (a grid of at most 64 points solved point by point with the 
 (``sweep_arrays(..., small_grid=False)``: numba's import and cache load plus the columns),
 both as fresh processes in the same run, and the before/after ratio printed.
 
-Usage: ``python benchmarks/bench_cold_start.py [--quick] [--before SRC]`` (``--quick`` skips
-the 512 x 512 slice; ``--before SRC`` also runs each command with ``PYTHONPATH=SRC``, e.g. a
-checkout of the code before issue 20, and prints the before/after CPU ratio).  A loaded
-machine inflates the wall times: read the CPU column and the ratios.
+Usage: ``python benchmarks/bench_cold_start.py [--quick] [--slice] [--before SRC | --before-rev REV]``
+(``--quick`` skips the 512 x 512 slice, ``--slice`` runs only it; ``--before SRC`` also runs
+each command with ``PYTHONPATH=SRC``, e.g. a checkout of the code before issue 20, and prints
+the before/after ratios; ``--before-rev REV`` makes SRC from ``git archive REV src``, warmed
+by one run so numba's caches there are compiled before timing).  Before and after alternate
+run by run, so a changing load hits both alike.  A loaded machine inflates the wall times:
+read the CPU column and the ratios.
 """
 
 from __future__ import annotations
@@ -57,6 +60,32 @@ def best(argv, cwd, clean=(), env=None):
     return min(walls), min(cpus)
 
 
+def best_pair(argv, cwd, clean, env_a, env_b):
+    """best() of the same command under two environments, alternating run by run."""
+    res = {0: ([], []), 1: ([], [])}
+    for _ in range(REPEAT):
+        for k, env in enumerate((env_a, env_b)):
+            for p in clean:
+                Path(cwd, p).unlink(missing_ok=True)
+            w, c = run_once(argv, cwd, env)
+            res[k][0].append(w)
+            res[k][1].append(c)
+    return [(min(res[k][0]), min(res[k][1])) for k in (0, 1)]
+
+
+def archive_src(rev: str, dest: str) -> str:
+    """``git archive REV src`` unpacked under dest; returns the src path."""
+    import io
+    import tarfile
+
+    root = Path(__file__).resolve().parents[1]
+    tar = subprocess.run(["git", "archive", rev, "src"], cwd=root, capture_output=True,
+                         check=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(tar)) as t:
+        t.extractall(dest, filter="data")
+    return str(Path(dest, "src"))
+
+
 def in_process(args, cwd, clean=()):
     """The same command through lamsa.cli.main in this process, after one warm-up run."""
     import contextlib
@@ -90,7 +119,12 @@ def _timed(main, args, clean, old):
 
 def main() -> None:
     quick = "--quick" in sys.argv
+    only_slice = "--slice" in sys.argv
     before = sys.argv[sys.argv.index("--before") + 1] if "--before" in sys.argv else None
+    tmp_before = None
+    if "--before-rev" in sys.argv:
+        tmp_before = tempfile.TemporaryDirectory()
+        before = archive_src(sys.argv[sys.argv.index("--before-rev") + 1], tmp_before.name)
     env_before = dict(os.environ, PYTHONPATH=before) if before else None
     cases = [
         ("jump", ["jump", "--beta", "10", "--tau", "0.01", "--damping", "0.1", "--json"], (),
@@ -98,6 +132,8 @@ def main() -> None:
         ("phase 2x2", ["phase", "--beta", "1,10", "--tau", "0.01,0.1", "--damping", "0.1",
                        "-o", "p.nc", "--quiet"], ("p.nc",), 1.0),
     ]
+    if only_slice:
+        cases = []
     if not quick:
         cases.append(("phase 512x512", ["phase", "--beta", "0.2:30:512", "--tau",
                                         "1e-3:3:512:log", "--damping", "0.1", "-o", "q.nc",
@@ -113,14 +149,22 @@ def main() -> None:
         print(f"{'command':16s} {'wall [s]':>9s} {'cpu [s]':>8s} {'in-proc [s]':>11s} "
               f"{'goal [s]':>8s} {'wall/numpy':>10s} {'fixed cost [s]':>14s}")
         for label, args, clean, goal in cases:
-            w, c = best(["-m", "lamsa.cli", *args], d, clean)
+            argv = ["-m", "lamsa.cli", *args]
+            if env_before is not None:
+                for env in (ENV, env_before):  # warm: numba caches compiled in both trees
+                    run_once(argv, d, env)
+                (w, c), (bw, bc) = best_pair(argv, d, clean, ENV, env_before)
+            else:
+                w, c = best(argv, d, clean)
             ip = in_process(args, d, clean)
             print(f"{label:16s} {w:9.3f} {c:8.3f} {ip:11.3f} {goal:8.1f} {w / np_w:10.2f} "
                   f"{w - ip:14.3f}")
             if env_before is not None:
-                bw, bc = best(["-m", "lamsa.cli", *args], d, clean, env_before)
-                print(f"{'  before':16s} {bw:9.3f} {bc:8.3f}   CPU before/after: {bc / c:.2f}x")
+                print(f"{'  before':16s} {bw:9.3f} {bc:8.3f}   before/after: CPU {bc / c:.2f}x, "
+                      f"wall {bw / w:.2f}x")
         print()
+        if only_slice:
+            return
         print("small grids: point by point with jump() vs the column path (fresh processes)")
         print(f"{'grid':24s} {'columns wall/cpu [s]':>21s} {'points wall/cpu [s]':>20s} "
               f"{'ratio wall':>10s} {'ratio cpu':>9s}")

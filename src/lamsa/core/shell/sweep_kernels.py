@@ -43,6 +43,7 @@ to cross is a near-graze: the beta is flagged uncertain (the caller retries it w
 from __future__ import annotations
 
 import math
+import sys
 import threading
 from dataclasses import dataclass
 
@@ -54,6 +55,32 @@ from .._validate import check_sign
 from ..limits import SERIES_MODES_MAX
 from .jump import DEFAULT_RTOL, _sup_t_exp, jump, resolve_modes
 from .modal import ModalSeries, ShellParameters, _tail_sum, modes_for_tolerance
+
+
+def _import_numba_without_blas_probe() -> None:
+    """Import numba's array-math layer without its import-time BLAS probe (issue 20, cold start).
+
+    ``numba.np.arraymath`` imports ``scipy.linalg.cython_blas`` when it is first imported
+    (numba loads it with the first compiled or cached function) only to decide whether
+    np.correlate/np.convolve in jitted code use BLAS for their inner product; that import
+    pulls in scipy.linalg and numpy.f2py, ~0.2 s of CPU the phase path never uses (no kernel
+    here calls np.dot, np.linalg, np.correlate or np.convolve).  With the probe failing,
+    those two use numba's own loop; np.dot/np.linalg still import scipy's BLAS when a kernel
+    that uses them is compiled (numba.np.linalg.ensure_blas), so nothing else changes.
+    Skipped where scipy.linalg or numba.np.arraymath is loaded already (nothing to spare).
+    """
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        return
+    key = "scipy.linalg.cython_blas"
+    sys.modules[key] = None  # type: ignore[assignment]  # makes `import key` raise ImportError
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        if sys.modules.get(key, 0) is None:
+            del sys.modules[key]
+
+
+_import_numba_without_blas_probe()
 
 __all__ = ["march", "step_table", "step_sizes", "solve_column", "column_modes", "ColumnResult"]
 
