@@ -125,7 +125,7 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
     the columns on a thread pool (the compiled kernels release the GIL); each column
     is solved exactly as with one thread, so the result does not depend on it.
     """
-    from lamsa.core.shell.sweep_kernels import solve_column
+    from lamsa.core.shell.sweep_kernels import ColumnPrep, solve_column
 
     beta = np.asarray(beta, dtype=float)
     taus = np.asarray(taus, dtype=float)
@@ -145,8 +145,11 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
         "fallback": np.zeros((nb, nt), bool),
         "n_modes": np.zeros(nt, np.int64),
     }
+    prep = ColumnPrep.of(beta, sign, rtol)  # the beta-only work, once for every column
+
     def one(tau):
-        return solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol, t_rtol=t_rtol)
+        return solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol, t_rtol=t_rtol,
+                            prep=prep)
 
     if threads > 1 and nt > 1:
         cols = list(_thread_pool(threads).map(one, taus))

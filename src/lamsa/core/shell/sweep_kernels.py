@@ -82,7 +82,8 @@ def _import_numba_without_blas_probe() -> None:
 
 _import_numba_without_blas_probe()
 
-__all__ = ["march", "step_table", "step_sizes", "solve_column", "column_modes", "ColumnResult"]
+__all__ = ["march", "step_table", "step_sizes", "solve_column", "column_modes", "ColumnResult",
+           "ColumnPrep"]
 
 #: floating-point licences of the small scalar kernels: contraction (FMA), reassociation,
 #: reciprocals, no signed zeros; not 'nnan'/'ninf' (inf widths are meaningful) nor 'afn'.
@@ -667,29 +668,96 @@ def _modes_nb(tau, H, tol, n_cap):
     return hi
 
 
-def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float) -> tuple[int, str]:
-    """One mode count for the whole column: the largest that any beta of it needs."""
+def _strictest_tolerance(beta: np.ndarray, sign: int, rtol: float) -> tuple[int, float]:
+    """(k, tol_S[k]): the beta of the column that needs the most modes and its bound on the
+    tail of S (independent of tau and H)."""
+    F0 = 6.0 * sign + 5.0 / (8.0 * beta)
+    R0 = 0.5 / beta - 0.5 * F0
+    with np.errstate(divide="ignore"):
+        tol_S = rtol * np.maximum(np.abs(R0), 0.5 / beta) / np.abs(F0)
+    k = int(np.argmin(tol_S))
+    return k, float(tol_S[k])
+
+
+def column_modes(tau: float, H: float, beta, sign: int, modes, rtol: float,
+                 _strictest: tuple[int, float] | None = None) -> tuple[int, str]:
+    """One mode count for the whole column: the largest that any beta of it needs.
+
+    ``_strictest``: :func:`_strictest_tolerance` of (beta, sign, rtol), computed once for
+    many columns (:class:`ColumnPrep`)."""
     beta = np.asarray(beta, dtype=float)
     if isinstance(modes, str) and modes == "converged":
-        F0 = 6.0 * sign + 5.0 / (8.0 * beta)
-        R0 = 0.5 / beta - 0.5 * F0
-        with np.errstate(divide="ignore"):
-            tol_S = rtol * np.maximum(np.abs(R0), 0.5 / beta) / np.abs(F0)
-        k = int(np.argmin(tol_S))
-        if not np.isfinite(tol_S[k]):
+        k, tol = _strictest if _strictest is not None else _strictest_tolerance(beta, sign, rtol)
+        if not math.isfinite(tol):
             return 1, "converged"
-        n = _modes_nb(tau, H, float(tol_S[k]), 400_001) if tau > 0 else -1
+        n = _modes_nb(tau, H, tol, 400_001) if tau > 0 else -1
         if n > 0:
             return int(n), "converged"
         p = ShellParameters(float(beta[k]), tau, H, sign)
-        return modes_for_tolerance(p, tol_S[k] * abs(p.F0), exact=False), "converged"
+        return modes_for_tolerance(p, tol * abs(p.F0), exact=False), "converged"
     return resolve_modes(ShellParameters(float(beta.flat[0]), tau, H, sign), modes, rtol)
+
+
+def _check_beta(beta) -> np.ndarray:
+    """beta as a 1-d float array, every value finite and within the allowed range."""
+    if isinstance(beta, (str, bytes)):
+        limits.check_real_scalar("beta", beta)  # raises, naming the parameter
+    beta = np.atleast_1d(np.asarray(beta, dtype=float))
+    bad = ~(np.isfinite(beta) & (beta >= limits.BETA_MIN) & (beta <= limits.BETA_MAX))
+    if bad.any():  # raises, naming the value and the range
+        limits.check_range("beta", float(beta[np.argmax(bad)]), limits.BETA_MIN, limits.BETA_MAX)
+    return beta
+
+
+@dataclass(frozen=True)
+class ColumnPrep:
+    """The parts of :func:`solve_column` that depend on (beta, sign, rtol) only, not on
+    (tau, H): computed once by :meth:`of` and shared by every column of a chunk (beyond the
+    paper; issue 20: it spares each column this Python work, which holds the GIL while
+    other columns march).  The same expressions as solve_column evaluates without it, so
+    the results are bit-identical (tests/test_sweep.py)."""
+
+    beta: np.ndarray
+    sign: int
+    rtol: float
+    F0: np.ndarray
+    E0: np.ndarray
+    zero: np.ndarray
+    #: per sign family (sigma, idx, q, lam): the betas in ascending q = 1/(2 beta |F0|)
+    families: tuple
+    strictest: tuple
+
+    @classmethod
+    def of(cls, beta, sign: int = -1, rtol: float = DEFAULT_RTOL) -> ColumnPrep:
+        beta = _check_beta(beta)
+        rtol = limits.check_range("rtol", rtol, limits.RTOL_MIN, limits.RTOL_MAX)
+        sign = check_sign("curvature_sign", sign)
+        F0, E0, zero, families = _beta_families(beta, sign)
+        return cls(beta, sign, rtol, F0, E0, zero, families,
+                   _strictest_tolerance(beta, sign, rtol))
+
+
+def _beta_families(beta: np.ndarray, sign: int):
+    """F0, E0 (SI eq:groups, per F0), the F0 = 0 mask and the two sign families of a column."""
+    F0 = 6.0 * sign + 5.0 / (8.0 * beta)
+    E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
+    zero = F0 == 0
+    families = []
+    for sigma, sel in ((1.0, F0 < 0), (-1.0, F0 > 0)):
+        idx = np.flatnonzero(sel)
+        if idx.size == 0:
+            continue
+        q = 0.5 / (beta[idx] * np.abs(F0[idx]))
+        order = np.argsort(q, kind="stable")  # ascending q = descending lambda
+        idx, q = idx[order], q[order]
+        families.append((sigma, idx, q, np.ascontiguousarray(-q)))
+    return F0, E0, zero, tuple(families)
 
 
 def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                  t_rtol: float = 1e-6, max_evals: int = 400_000,
                  _retry: tuple = RETRY_MODE_FACTORS, _modes_override: int = 0,
-                 _finish: bool = True) -> ColumnResult:
+                 _finish: bool = True, prep: ColumnPrep | None = None) -> ColumnResult:
     """Jump or not, T_jump, efficiency and margin for every beta at one (tau, H).
 
     Beyond the paper.  Implements the criterion of SI eq:R (first zero of R) for all
@@ -712,17 +780,15 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         Evaluation budget of the march per sign family; thresholds still pending
         then are reported undetermined (jumped False, certified False), as ``jump``
         reports points it cannot prove.
+    prep : ColumnPrep, optional
+        ``ColumnPrep.of(beta, sign, rtol)``, shared by many columns (then ``beta``,
+        ``sign`` and ``rtol`` are taken from it); the results are the same without it.
     """
-    if isinstance(beta, (str, bytes)):
-        limits.check_real_scalar("beta", beta)  # raises, naming the parameter
-    beta = np.atleast_1d(np.asarray(beta, dtype=float))
-    bad = ~(np.isfinite(beta) & (beta >= limits.BETA_MIN) & (beta <= limits.BETA_MAX))
-    if bad.any():  # raises, naming the value and the range
-        limits.check_range("beta", float(beta[np.argmax(bad)]), limits.BETA_MIN, limits.BETA_MAX)
+    if prep is None:
+        prep = ColumnPrep.of(beta, sign, rtol)
+    beta, sign, rtol = prep.beta, prep.sign, prep.rtol
     _, tau, H = limits.check_shell_groups(1.0, tau, H)
-    rtol = limits.check_range("rtol", rtol, limits.RTOL_MIN, limits.RTOL_MAX)
     t_rtol = limits.check_range("t_rtol", t_rtol, limits.T_RTOL_MIN, limits.T_RTOL_MAX)
-    sign = check_sign("curvature_sign", sign)
     nb = beta.size
     jumped = np.zeros(nb, bool)
     t_jump = np.full(nb, np.nan)
@@ -738,7 +804,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         fallback[:] = True
         n_modes, trunc = 0, math.inf
     else:
-        n_modes, policy = column_modes(tau, H, beta, sign, modes, rtol)
+        n_modes, policy = column_modes(tau, H, beta, sign, modes, rtol, prep.strictest)
         if _modes_override > 0:  # a retry of near-grazing points with more modes
             n_modes = _modes_override
         p1 = ShellParameters(1.0, tau, H, sign)
@@ -748,9 +814,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
             trunc = _tail_sum(p1, n_modes)
         series._tail_cache = trunc  # the same bound (used by series.transient_bound)
         eps = trunc if policy == "converged" else 0.0
-        F0 = 6.0 * sign + 5.0 / (8.0 * beta)
-        E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
-        zero = F0 == 0
+        F0, E0, zero = prep.F0, prep.E0, prep.zero
         margin[zero] = 0.5 / beta[zero]
         certified[zero] = True
         tab = step_table(H, series._iu.size)
@@ -762,14 +826,7 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         m0 = None  # computed when a no-jump certificate is first needed
         fam = bounds = None
         P = 2.0 / math.pi
-        for sigma, sel in ((1.0, F0 < 0), (-1.0, F0 > 0)):
-            idx = np.flatnonzero(sel)
-            if idx.size == 0:
-                continue
-            q = 0.5 / (beta[idx] * np.abs(F0[idx]))
-            order = np.argsort(q, kind="stable")  # ascending q = descending lambda
-            idx, q = idx[order], q[order]
-            lam = np.ascontiguousarray(-q)
+        for sigma, idx, q, lam in prep.families:
             if fam is None:  # the two families differ by the sign only
                 fam = _family_arrays(series, 1.0)
                 bounds = _split_bounds(fam[0], fam[2])
