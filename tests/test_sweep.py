@@ -278,3 +278,60 @@ def test_efficiency_curve_columns_equals_jump_curve_on_a_grid():
     # efficiency from V(T_jump)^2: T_jump error 1e-6 moves it by far less than 1e-4 relative
     np.testing.assert_allclose(a.efficiency_percent, b.efficiency_percent, rtol=1e-4, atol=1e-9)
     np.testing.assert_allclose(a.takeoff_velocity, np.abs(b.takeoff_velocity), rtol=1e-4)
+
+
+def _old_beta_families(beta, sign):
+    """The beta-only part of solve_column as it was before ColumnPrep (issue 20), kept
+    here as the reference: F0, E0, the F0 = 0 mask, the families and the strictest
+    mode tolerance of column_modes."""
+    F0 = 6.0 * sign + 5.0 / (8.0 * beta)
+    E0 = 3.0 / 8.0 - sign / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
+    fams = []
+    for sigma, sel in ((1.0, F0 < 0), (-1.0, F0 > 0)):
+        idx = np.flatnonzero(sel)
+        if idx.size == 0:
+            continue
+        q = 0.5 / (beta[idx] * np.abs(F0[idx]))
+        order = np.argsort(q, kind="stable")
+        idx, q = idx[order], q[order]
+        fams.append((sigma, idx, q, np.ascontiguousarray(-q)))
+    R0 = 0.5 / beta - 0.5 * F0
+    with np.errstate(divide="ignore"):
+        tol_S = 1e-6 * np.maximum(np.abs(R0), 0.5 / beta) / np.abs(F0)
+    k = int(np.argmin(tol_S))
+    return F0, E0, F0 == 0, fams, (k, float(tol_S[k]))
+
+
+@pytest.mark.parametrize("sign", [-1, 1])
+def test_column_prep_is_the_old_per_column_work_bit_for_bit(sign):
+    from lamsa.core.shell.sweep_kernels import ColumnPrep
+
+    rng = np.random.default_rng(RNG_SEED + 7)
+    # unsorted, repeated, and both sign families for sign -1 (F0 > 0 for beta < 5/48)
+    beta = np.concatenate((rng.uniform(0.02, 50.0, 61), [0.05, 0.05, 3.0, 3.0]))
+    rng.shuffle(beta)
+    prep = ColumnPrep.of(beta, sign, 1e-6)
+    F0, E0, zero, fams, strictest = _old_beta_families(beta, sign)
+    assert np.array_equal(prep.F0, F0) and np.array_equal(prep.E0, E0)
+    assert np.array_equal(prep.zero, zero) and prep.strictest == strictest
+    assert len(prep.families) == len(fams)
+    for a, b in zip(prep.families, fams):
+        assert a[0] == b[0] and all(np.array_equal(x, y) for x, y in zip(a[1:], b[1:]))
+
+
+def test_chunk_with_shared_prep_equals_columns_solved_alone():
+    # solve_chunk shares one ColumnPrep among its columns; each column solved on its own
+    # (solve_column computing everything itself) must give the same bits
+    from lamsa.sweep import solve_chunk
+
+    rng = np.random.default_rng(RNG_SEED + 8)
+    beta = rng.uniform(0.05, 40.0, 24)
+    taus = np.sort(rng.uniform(2e-3, 2.0, 6))
+    for H in (0.0, 0.3):
+        out = solve_chunk(beta, taus, H, threads=2)
+        for k, tau in enumerate(taus):
+            c = solve_column(float(tau), H, beta)
+            for name in ("jumped", "t_jump", "t_jump_error", "efficiency_percent", "margin",
+                         "certified", "fallback"):
+                assert np.array_equal(out[name][:, k], getattr(c, name), equal_nan=True), name
+            assert out["n_modes"][k] == c.n_modes

@@ -457,8 +457,15 @@ def _health(client, timeout: float) -> str | None:
 def run_tasks(func: Callable, tasks: list[tuple], scheduler=None, client=None,
               progress: bool = False, label: str = "sweep", *,
               timeout: float = DEFAULT_TIMEOUT,
-              dashboard: str | None = None) -> Iterable[tuple[int, object]]:
+              dashboard: str | None = None,
+              lookahead: bool = False) -> Iterable[tuple[int, object]]:
     """Run ``func(*task)`` for every task; yields (index, result) as they complete.
+
+    ``lookahead`` (in-process only): start the next task while the current one finishes
+    (two in flight), for tasks that spread their work on the shared column thread pool
+    (:func:`solve_chunk` with threads > 1): the pool's queue then always holds columns, so
+    no core idles at the end of a chunk waiting for its slowest column (issue 20).  Results
+    are still yielded in task order, each computed exactly as without it.
 
     ``scheduler``: None (in-process), 'local' or an address; or pass a ``client``.
     On dask every wait is bounded: connecting, and any stretch of ``timeout`` seconds
@@ -475,6 +482,9 @@ def run_tasks(func: Callable, tasks: list[tuple], scheduler=None, client=None,
             quiet = _QuietDask().__enter__()
             client, own = _make_client(scheduler, timeout, dashboard)
             own = own or client
+        if client is None and lookahead and len(tasks) > 1:
+            yield from _run_lookahead(func, tasks, bar)
+            return
         if client is None:
             for i, task in enumerate(tasks):
                 res = func(*task)
@@ -490,6 +500,28 @@ def run_tasks(func: Callable, tasks: list[tuple], scheduler=None, client=None,
             _close_quietly(client, own)
         if quiet is not None:
             quiet.__exit__(None, None, None)
+
+
+def _run_lookahead(func, tasks, bar):
+    """In-process tasks with the next one started early (run_tasks ``lookahead``)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    ex = ThreadPoolExecutor(max_workers=2, thread_name_prefix="lamsa-chunk")
+    ahead: list = []
+    try:
+        ahead = [ex.submit(func, *task) for task in tasks[:2]]
+        for i in range(len(tasks)):
+            res = ahead[0].result()
+            ahead = ahead[1:]
+            if i + 2 < len(tasks):
+                ahead.append(ex.submit(func, *tasks[i + 2]))
+            if bar:
+                bar.advance()
+            yield i, res
+    finally:
+        for fut in ahead:  # the consumer stopped early (max_chunks, an error): drop the rest
+            fut.cancel()
+        ex.shutdown(wait=True)
 
 
 def _close_quietly(client, own) -> None:
@@ -865,7 +897,8 @@ def sweep_arrays(beta, tau, damping, *, sign: int = -1, modes="converged",
     tasks = [(beta, tau[a:b], float(damping[h]), sign, modes, rtol, t_rtol, int(threads))
              for h, a, b in todo]
     for i, res in run_tasks(func, tasks, scheduler, client, progress, "phase diagram",
-                            timeout=timeout, dashboard=dashboard):
+                            timeout=timeout, dashboard=dashboard,
+                            lookahead=func is solve_chunk and int(threads) > 1):
         h, a, b = todo[i]
         k = a // tau_block
         checksum = block_checksum(res, h, a, b, float(damping[h]), beta, tau[a:b])
