@@ -98,7 +98,9 @@ def real_cluster(tmp_path, delay=0.0):
 
 @pytest.fixture(scope="module")
 def reference():
-    return sweep(BETA, TAU, DAMPING, tau_block=TAU_BLOCK, progress=False)
+    # the column path: a dask run never takes the small-grid (point by point) path, which this
+    # 36-point grid would take in-process (docs/phase.md "Small grids")
+    return sweep(BETA, TAU, DAMPING, tau_block=TAU_BLOCK, progress=False, small_grid=False)
 
 
 def _n_complete(store):
