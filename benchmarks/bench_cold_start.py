@@ -152,6 +152,8 @@ def main() -> None:
             argv = ["-m", "lamsa.cli", *args]
             if env_before is not None:
                 for env in (ENV, env_before):  # warm: numba caches compiled in both trees
+                    for p in clean:
+                        Path(d, p).unlink(missing_ok=True)
                     run_once(argv, d, env)
                 (w, c), (bw, bc) = best_pair(argv, d, clean, ENV, env_before)
             else:

@@ -157,7 +157,8 @@ def test_real_cluster_lost_ends_in_one_line_within_the_timeout(tmp_path, referen
     rep = verify(out)  # the finished blocks are on disk, intact; the rest is missing
     assert rep.count("complete") >= 1 and rep.count("damaged") == 0
     assert rep.count("missing") >= 1
-    sweep(BETA, TAU, DAMPING, tau_block=TAU_BLOCK, output=out, resume=True, progress=False)
+    sweep(BETA, TAU, DAMPING, tau_block=TAU_BLOCK, output=out, resume=True, progress=False,
+          small_grid=False)  # the column path, as the dask run and the reference
     xr.testing.assert_identical(open_sweep(out), reference)
 
 
