@@ -454,6 +454,21 @@ def _health(client, timeout: float) -> str | None:
     return None
 
 
+def _why_lost(client, exc: BaseException | None = None) -> str:
+    """What to say when a result is cancelled or its fetch fails: a scheduler that still
+    answers but has no worker is "no worker left" (every worker was killed: its tasks are
+    cancelled too), anything else is a lost scheduler connection."""
+    address = getattr(client.scheduler, "address", "?")
+    try:
+        nthreads = client.nthreads(callback_timeout=2.0)
+    except Exception:
+        nthreads = None
+    if nthreads is not None and not nthreads:
+        return f"the dask scheduler at {address} has no worker left"
+    detail = f" ({_short(exc)})" if exc is not None else ""
+    return f"lost the connection to the dask scheduler at {address}{detail}"
+
+
 def run_tasks(func: Callable, tasks: list[tuple], scheduler=None, client=None,
               progress: bool = False, label: str = "sweep", *,
               timeout: float = DEFAULT_TIMEOUT,
@@ -560,8 +575,7 @@ def _run_on_dask(client, func, tasks, bar, timeout):
             last_check = time.monotonic()
             for fut in done:
                 if fut.status == "cancelled":
-                    raise SweepError(f"lost the connection to the dask scheduler at "
-                                     f"{getattr(client.scheduler, 'address', '?')}: {n_done} "
+                    raise SweepError(f"{_why_lost(client)}: {n_done} "
                                      f"of {len(tasks)} chunks finished and kept")
                 try:
                     res = fut.result(timeout=timeout)
@@ -571,10 +585,8 @@ def _run_on_dask(client, func, tasks, bar, timeout):
                                      "finished and kept") from None
                 except OSError as exc:  # CommClosedError, TimeoutError: the scheduler went
                     # away (or stopped answering) while this result was being fetched
-                    raise SweepError(f"lost the connection to the dask scheduler at "
-                                     f"{getattr(client.scheduler, 'address', '?')} "
-                                     f"({_short(exc)}): {n_done} of {len(tasks)} chunks "
-                                     "finished and kept") from None
+                    raise SweepError(f"{_why_lost(client, exc)}: {n_done} of {len(tasks)} "
+                                     "chunks finished and kept") from None
                 n_done += 1
                 if bar:
                     bar.advance()
