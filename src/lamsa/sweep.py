@@ -117,6 +117,20 @@ def _version() -> str:
     return __version__
 
 
+def _empty_chunk(nb: int, nt: int) -> dict:
+    """The arrays one chunk fills, shape (nb, nt): the same for the column and point paths."""
+    return {
+        "jumped": np.zeros((nb, nt), bool),
+        "t_jump": np.full((nb, nt), np.nan),
+        "t_jump_error": np.full((nb, nt), np.nan),
+        "efficiency_percent": np.zeros((nb, nt)),
+        "margin": np.full((nb, nt), np.nan),
+        "certified": np.zeros((nb, nt), bool),
+        "fallback": np.zeros((nb, nt), bool),
+        "n_modes": np.zeros(nt, np.int64),
+    }
+
+
 def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_rtol=1e-6,
                 threads: int = 1):
     """Solve every (beta, tau) of one chunk at damping H; arrays of shape (len(beta), len(taus)).
@@ -135,16 +149,7 @@ def solve_chunk(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_RTOL, t_
 
         time.sleep(float(delay))
     nb, nt = beta.size, taus.size
-    out = {
-        "jumped": np.zeros((nb, nt), bool),
-        "t_jump": np.full((nb, nt), np.nan),
-        "t_jump_error": np.full((nb, nt), np.nan),
-        "efficiency_percent": np.zeros((nb, nt)),
-        "margin": np.full((nb, nt), np.nan),
-        "certified": np.zeros((nb, nt), bool),
-        "fallback": np.zeros((nb, nt), bool),
-        "n_modes": np.zeros(nt, np.int64),
-    }
+    out = _empty_chunk(nb, nt)
     prep = ColumnPrep.of(beta, sign, rtol)  # the beta-only work, once for every column
 
     def one(tau):
@@ -234,16 +239,7 @@ def solve_chunk_points(beta, taus, H, sign=-1, modes="converged", rtol=DEFAULT_R
     b_arr = np.asarray(beta, dtype=float)
     t_arr = np.asarray(taus, dtype=float)
     nb, nt = b_arr.size, t_arr.size
-    out = {
-        "jumped": np.zeros((nb, nt), bool),
-        "t_jump": np.full((nb, nt), np.nan),
-        "t_jump_error": np.full((nb, nt), np.nan),
-        "efficiency_percent": np.zeros((nb, nt)),
-        "margin": np.full((nb, nt), np.nan),
-        "certified": np.zeros((nb, nt), bool),
-        "fallback": np.zeros((nb, nt), bool),
-        "n_modes": np.zeros(nt, np.int64),
-    }
+    out = _empty_chunk(nb, nt)
     for k, tau in enumerate(t_arr):
         for i, b in enumerate(b_arr):
             r = jump(float(b), float(tau), float(H), sign, modes, rtol=rtol)
