@@ -14,6 +14,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -547,3 +548,38 @@ def test_nonlinear_light_shell_flight_is_bounded(capsys, monkeypatch):
                          "0.05", "--segments", "8", "--no-error-estimate", "--json")
     assert code == 0 and "Traceback" not in err
     assert "apex not reached" in json.loads(out)["message"]
+
+
+# ------------------------------------------- costs of explicit modes (fuzz findings)
+
+def test_boundary_refuses_a_costly_scan_before_any_work(capsys):
+    # fuzz finding: 120 over-damped columns of 1e5 modes ran for > 120 s with no bound
+    t0 = time.perf_counter()
+    code, _, err = run(capsys, "boundary", "--damping=31.3", "--beta=31.3",
+                       "--modes=400000", "--json")
+    assert code == 2 and "--max-cost 600 s" in err and "estimated at" in err
+    assert time.perf_counter() - t0 < 20  # refused before any work (generous: load)
+    code, _, err = run(capsys, "boundary", "--damping=31.3", "--beta=31.3",
+                       "--modes=100000", "--max-cost", "40")
+    assert code == 2 and "--max-cost 40 s" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_explicit_modes_enter_the_shell_cost_model():
+    from lamsa.core.shell.efficiency_cost import boundary_cost, column_cost, series_modes
+
+    assert series_modes(0.1, modes=1000) == 1000.0
+    assert series_modes(0.1, modes="1000") == 1000.0
+    assert series_modes(0.5, modes="paper") == 2.0  # ceil(sqrt(2/(pi 0.5)))
+    assert series_modes(1e-6, modes=10**9) == 400001.0  # the series' own cap
+    assert column_cost(0.1, 0.1, 2, modes=100000) > 10 * column_cost(0.1, 0.1, 2)
+    taus = [1e-3 * 1.1**k for k in range(120)]
+    assert boundary_cost(taus, 31.3, 1, 1e-4, modes=400000) > 600
+    assert boundary_cost(taus, 0.1, 1, 1e-4) < 10
+
+
+def test_efficiency_costs_explicit_modes(capsys):
+    # the initial grid's estimate used the 'converged' mode count whatever --modes said
+    code, _, err = run(capsys, "efficiency", "--beta", "10", "--damping", "25",
+                       "--tau", "0.01:1:30", "--modes", "400000", "--no-refine")
+    assert code == 2 and "--max-cost 60 s" in err

@@ -159,6 +159,20 @@ SANE = {
     ("latch", "modes"): st.sampled_from(["1", "3", "9"]),
     ("latch", "dt"): st.sampled_from(["1e-5", "1e-3", "0.01", "1"]),
     ("latch", "t_max"): st.sampled_from(["0.5", "5", "50", "100"]),
+    # design (docs/design.md): small searches, so that a run finishes inside the limit
+    ("design", "vary"): st.lists(st.sampled_from(["thickness", "radius", "length",
+                                                  "release_time", "thickness_profile",
+                                                  "curvature_profile"]),
+                                 min_size=1, max_size=3, unique=True).map(",".join),
+    ("design", "maxiter"): st.sampled_from(["1", "2", "3", "5"]),
+    ("design", "popsize"): st.sampled_from(["2", "3", "5"]),
+    ("design", "coefficients"): st.sampled_from(["1", "2"]),
+    ("design", "rod_segments"): st.sampled_from(["8", "16"]),
+    ("design", "constraint"): st.sampled_from(["latch_force<=2N", "energy<=5mJ",
+                                               "thickness>=0.1mm", "mass=2g", "mass"]),
+    ("design", "bounds"): st.sampled_from(["thickness=0.1mm:0.5mm", "radius=5cm:20cm",
+                                           "release_time=0.1ms:5ms",
+                                           "thickness_profile=-0.4:0.4"]),
 }
 
 
@@ -167,10 +181,32 @@ SANE = {
 #: defaults to 300 s for a run and 14 400 s for a map, far beyond TIME_LIMIT_S; 20 modelled
 #: s keeps every accepted rod vector inside it (the model over-estimates, docs/limits.md)
 _ROD_COST = st.sampled_from(["1", "5", "20"])
+
+
+def _figure_names():
+    from lamsa.figures import registry  # imported only when reproduce is fuzzed
+
+    return sorted(registry())
+
+
+#: ``reproduce`` writing figures: one or two registered figures, or junk (a full
+#: reproduction is a ~30-minute campaign by design, with its progress bar: benchmarks/,
+#: not the fuzz's time limit)
+_FIGURES = st.deferred(lambda: st.one_of(
+    st.lists(st.sampled_from(_figure_names()), min_size=1, max_size=2).map(",".join),
+    JUNK, FLOATS))
 FORCED = {
     ("phase", "max_cost"): (lambda argv: "nonlinear" in " ".join(argv), _ROD_COST),
     ("nonlinear", "max_cost"): (lambda argv: True, _ROD_COST),
+    ("animate", "max_cost"): (lambda argv: True, _ROD_COST),
+    # boundary's default 600 modelled s is beyond TIME_LIMIT_S too (a shell model that
+    # over-estimates 2-25x, docs/limits.md)
+    ("boundary", "max_cost"): (lambda argv: True, st.sampled_from(["1", "10", "40"])),
+    ("reproduce", "only"): (lambda argv: True, _FIGURES),
 }
+#: switches always given: ``reproduce`` figures with their coarse grids (the full grids
+#: are minutes per figure for some, e.g. latch_zone ~650 s)
+FORCED_SWITCHES = {("reproduce", "quick")}
 
 
 @st.composite
@@ -226,11 +262,14 @@ def argv_for(draw, command: str, base: Path, sane: float = 0.5):
             continue
         if not action.option_strings:  # positional
             if draw(st.integers(0, 9)) > 0:  # usually given
-                positionals.append(draw(_value_strategy(action, base, outs)))
+                strat = _value_strategy(action, base, outs)
+                if (command, action.dest) in SANE and draw(st.floats(0, 1)) < sane:
+                    strat = SANE[(command, action.dest)]
+                positionals.append(draw(strat))
             continue
         flag = draw(st.sampled_from(action.option_strings))
         if action.nargs == 0:  # a switch
-            if draw(st.booleans()):
+            if (command, action.dest) in FORCED_SWITCHES or draw(st.booleans()):
                 argv.append(flag)
             continue
         forced = FORCED.get((command, action.dest))
@@ -273,11 +312,29 @@ def _prepare(base: Path) -> None:
     (base / "existing.txt").write_text("not lamsa output\n")
     for s in (".nc", ".png", ".csv", ".gif", ".mp4", ".json", ".toml", ""):
         (base / f"existing{s}").write_text("keep\n")
+    (base / "device.toml").write_text(_DEVICE)
     src = Path(__file__).with_name("data_tracks_small.csv")
     if src.exists():
         (base / "tracks.csv").write_text(src.read_text())
     else:
         (base / "tracks.csv").write_text(_small_tracks())
+
+
+#: a valid device file (as examples/pet_strip.toml; docs/device.md)
+_DEVICE = """[strip]
+length = "5 cm"
+width = "1 cm"
+thickness = "0.25 mm"
+radius_of_curvature = "30 cm"
+material = "PET"
+
+[latch]
+release_time = "1 ms"
+protocol = "exponential"
+
+[environment]
+damping = 0.1
+"""
 
 
 def _small_tracks() -> str:

@@ -133,3 +133,69 @@ def test_dask_progress_goes_to_stderr():
         assert bar._p.console.stderr
     finally:
         bar.close()
+
+
+# ----------------------------------------------------- profiled rods and lamsa animate
+
+def test_min_thickness_is_the_profiles():
+    from lamsa.core.shell.profiled import MIN_THICKNESS
+
+    assert rod_cost._MIN_THICKNESS == MIN_THICKNESS
+
+
+@pytest.mark.parametrize("thickness", [(0.3,), (-0.5,), (0.9,), (-0.97,), (0.3, 0.2),
+                                       (0.2, -0.3, 0.25), (0.0, 0.0, 0.6), (0.5, 0.45)])
+@pytest.mark.parametrize("n", [8, 64, 256])
+def test_profile_step_factor_bounds_the_rods_own_step(thickness, n):
+    # the rod shrinks its step by sqrt(max(B L/m)) (lamsa.core.rod.nonlinear_jump); the
+    # model's factor, from the coefficients alone, must never be smaller (it is a bound)
+    import numpy as np
+
+    from lamsa.core.shell.profiled import Profile
+
+    try:
+        Profile(thickness)
+    except ValueError:
+        pytest.skip("profile refused by the library (thinner than MIN_THICKNESS)")
+    _, m, _, B, _ = rod._profile_arrays(n, 2.0, 0.0, thickness)
+    actual = max(1.0, float(np.sqrt(np.max(B * rod._masses(n) / m))))
+    factor = rod_cost.profile_step_factor(thickness)
+    assert factor >= actual
+    for tau in (0.0, 0.01, 1.0):
+        assert rod_cost.time_step(n, tau, thickness) <= rod.default_time_step(n, tau) / actual
+
+
+def test_estimate_bounds_a_profiled_run_without_lift_off():
+    prof = (0.7, -0.1)
+    rod.nonlinear_jump(2.0, 10.0, 10.0, 0.1, n_segments=8, flight=False, t_max=0.01,
+                       thickness=prof)  # compile
+    cpu, r = _cpu(lambda: rod.nonlinear_jump(2.0, 10.0, 10.0, 0.1, n_segments=32,
+                                             flight=False, t_max=0.5, thickness=(0.65, -0.1)))
+    assert not r.jumped
+    assert cpu <= rod_cost.run_cost(32, 10.0, flight=False, t_max=0.5, thickness=(0.65, -0.1))
+
+
+def test_profiled_run_costs_more():
+    base = rod_cost.run_cost(64, 1.0, flight=False)  # the flight's cap is a step count
+    assert rod_cost.run_cost(64, 1.0, flight=False, thickness=(0.9,)) > 2 * base
+    assert rod_cost.run_cost(64, 1.0, flight=False, curvature=(0.5,)) > base
+    assert rod_cost.profile_step_factor(()) == 1.0
+
+
+def test_nonlinear_refuses_a_costly_profiled_run(capsys):
+    argv = ["nonlinear", "--curvature", "2", "--beta", "10", "--tau", "10"]
+    _accepted(argv)  # uniform: 126 s modelled, under the default 300 s
+    err = _refused(capsys, [*argv, "--thickness-profile", "9"])
+    assert "--thickness-profile" in err and "300 s" in err
+
+
+def test_animate_refuses_a_costly_run(tmp_path, capsys):
+    # issue 17 leftover: animate solved the rod twice with no cost check
+    out = tmp_path / "j.gif"
+    err = _refused(capsys, ["animate", "--curvature", "2", "--beta", "10", "--tau", "10",
+                            "--segments", "256", "-o", str(out)])
+    assert "300 s" in err and not out.exists()
+    _refused(capsys, ["animate", "--curvature", "2", "--beta", "10", "--tau", "0.05",
+                      "--segments", "8", "--max-cost", "1", "-o", str(out)])
+    _accepted(["animate", "--curvature", "2", "--beta", "10", "--tau", "0.05",
+               "-o", str(out)])  # the defaults

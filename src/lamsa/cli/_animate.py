@@ -6,8 +6,8 @@ import shutil
 from pathlib import Path
 
 from . import _limits as L
-from ._common import Progress, UserError, add_output, count, progress_enabled, write_file
-from ._nonlinear import _add_model_args, solve
+from ._common import Progress, UserError, add_output, count, progress_enabled, real, write_file
+from ._nonlinear import _add_model_args, check_run_cost, solve
 
 
 def register(sub) -> None:
@@ -19,10 +19,19 @@ def register(sub) -> None:
                    help=f"number of frames in [2, {L.FRAMES_MAX}] (default 120)")
     p.add_argument("--fps", type=count(1, L.FPS_MAX), default=24,
                    help=f"frames per second in [1, {L.FPS_MAX}] (default 24)")
+    p.add_argument("--max-cost", type=real(1.0, L.ROD_RUN_COST_CEILING_S),
+                   default=L.ROD_RUN_COST_MAX_S, metavar="SECONDS",
+                   help="modelled CPU seconds of the two rod runs (one to count the steps, "
+                        "one recording the frames), a worst case with no lift-off (default "
+                        f"{L.ROD_RUN_COST_MAX_S:g}): a larger run is refused before any work "
+                        "(docs/limits.md)")
     p.set_defaults(func=run, _validate=validate)
 
 
 def validate(args) -> None:
+    # run() solves the rod twice, with the flight and without the error estimate
+    check_run_cost(args.segments, args.tau, args.max_cost, flight=True, error_estimate=False,
+                   runs=2)
     if Path(args.output).suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
         gif = Path(args.output).with_suffix(".gif")
         raise UserError(f"-o {args.output}: MP4 needs ffmpeg, which is not installed (not on "

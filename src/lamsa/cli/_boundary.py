@@ -37,12 +37,40 @@ def register(sub) -> None:
     p.add_argument("--modes", default="converged", type=modes_type(),
                    help="converged | paper | N")
     p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("--max-cost", type=real(1.0, L.EFFICIENCY_COST_CEILING_S),
+                   default=L.BOUNDARY_COST_MAX_S, metavar="SECONDS",
+                   help="modelled CPU seconds the scan and the bisection may take (default "
+                        f"{L.BOUNDARY_COST_MAX_S:g}): a larger run is refused before any "
+                        "work (docs/limits.md)")
     p.set_defaults(func=run, _validate=validate)
+
+
+def _tau_max(args, beta_max: float) -> float:
+    """The top of the first scan (as lamsa.sweep.boundary: 3 x max(24 beta/pi^3, 0.3))."""
+    if args.tau_max is not None:
+        return args.tau_max
+    return min(3.0 * max(24.0 * beta_max / math.pi**3, 0.3), L.TAU_MAX)
 
 
 def validate(args) -> None:
     if args.tau_max is not None and args.tau_max <= args.tau_min:
         raise UserError(f"--tau-max {args.tau_max:g} must be above --tau-min {args.tau_min:g}")
+    from lamsa.core.shell.efficiency_cost import boundary_cost  # pure Python
+
+    from ._efficiency import axis_values
+
+    betas = axis_values(args.beta)
+    lo, hi = args.tau_min, _tau_max(args, max(betas))
+    if hi <= lo:  # the default top below an explicit --tau-min: the library refuses it
+        return
+    n = args.n_scan
+    taus = [lo * (hi / lo) ** (k / (n - 1)) for k in range(n)]
+    est = boundary_cost(taus, args.damping, len(betas), args.tol, modes=args.modes)
+    if est > args.max_cost:
+        raise UserError(f"--beta x --n-scan x --modes: the scan and its bisection are estimated "
+                        f"at {est:.3g} s of computing, over the limit --max-cost "
+                        f"{args.max_cost:g} s (docs/limits.md); use fewer beta or scan points, "
+                        f"a larger --tau-min or --tol, 'converged' modes, or raise --max-cost")
 
 
 def _reasons(res, tau_min: float, tau_max: float) -> list:

@@ -82,7 +82,7 @@ def validate(args) -> None:
     taus = [t for t in axis_values(args.tau) if t > 0]  # tau = 0: its own limit (compute)
     rtol = 1e-6 if args.rtol is None else args.rtol
     est = grid_cost(taus, axis_values(args.damping), axis_size(args.beta), rtol,
-                    getattr(args, "method", "columns"))
+                    getattr(args, "method", "columns"), modes=args.modes)
     if est > args.max_cost:
         raise UserError(f"--tau x --beta x --damping: the initial grid alone is estimated at "
                         f"{est:.3g} s of computing, over the limit --max-cost "
@@ -158,7 +158,7 @@ def compute(args):
             # the reference path has no cost budget of its own: its evaluation budget is
             # capped so that the points of this curve, each costed as the dearest one
             # (tau at either end of the grid), fit this curve's share of what is left
-            per_point = max(column_cost(float(t), float(H), 1, rtol, "jump")
+            per_point = max(column_cost(float(t), float(H), 1, rtol, "jump", args.modes)
                             for t in (taus.min(), taus.max()))
             for beta in betas:
                 bar.describe(f"efficiency curve beta={beta:g} H={H:g}")

@@ -27,6 +27,8 @@ from lamsa.core.limits import (  # noqa: F401 - re-exported for the command modu
     MS_MU_MAX,
     MS_TAU_MAX,
     MS_TAU_MIN,
+    ROD_TAU_MAX,
+    ROD_TAU_MIN,
     RTOL_MAX,
     RTOL_MIN,
     TAU_MAX,
@@ -57,6 +59,12 @@ EFFICIENCY_TAU0_CURVES_MAX = 1
 #: refused before any work and the refinement stops at it, so every accepted run ends in
 #: bounded time (the issue-17 run of 1e-6,30 x 0.1,1e4 x 1e-5..0.5 took > 200 s before)
 EFFICIENCY_COST_MAX_S = 60.0
+#: modelled CPU seconds of a `boundary` run (lamsa.core.shell.efficiency_cost.boundary_cost:
+#: the scan's columns and the bisection of two edges per beta): a scan is 120 columns per
+#: beta set by default, so the default is longer than efficiency's; it refuses the explicit
+#: many-mode, over-damped scans that ran for minutes unbounded (fuzz finding: `--modes
+#: 100000 --damping 31.3 --beta 31.3` > 120 s; --modes 400000 there: 1 420 s modelled)
+BOUNDARY_COST_MAX_S = 600.0
 #: the most `--max-cost` may ask for: a day
 EFFICIENCY_COST_CEILING_S = 86_400.0
 #: jump() solves per efficiency curve: 1e6 solves at ~1 ms is a quarter of an hour per curve
@@ -85,15 +93,12 @@ NONLINEAR_MAP_POINTS_MAX = 16_384
 NONLINEAR_MAP_BYTES_PER_POINT = 200
 #: curvature K = l |kappa0|: the arch closes into a full circle at K = 2 pi
 ROD_K_MAX = 2 * math.pi
-#: release time of the rod: the time step is capped at tau/40 and the contact phase runs to
-#: 5 + 20 tau, so the cost grows as 1/tau below 1e-3 and as tau above 10; outside, the
-#: release is the step (use --protocol step) or quasi-static
-ROD_TAU_MIN = 1e-3
-ROD_TAU_MAX = 10.0
+# the rod's release time: ROD_TAU_MIN, ROD_TAU_MAX of lamsa.core.limits (one range), its cost
+# bounded by --max-cost (ROD_RUN_COST_MAX_S, NONLINEAR_MAP_COST_MAX_S below)
 #: modelled CPU seconds of one rod run (`lamsa nonlinear`, lamsa.core.rod_cost.run_cost, a
 #: worst case: the contact phase to t_max = 5 + 20 tau and the flight to its 1e6-step cap,
 #: with the N/2, N/4, N/8 runs of the error estimate): larger runs are refused before any
-#: work.  300 s admits the default N = 64 at every tau (126 s at tau = 10), N = 128 up to
+#: work.  300 s admits the default N = 64 for tau in [1.6e-5, 30] (126 s at tau = 10), N = 128 up to
 #: tau ~ 3 and N = 256 at small tau; N = 256, tau = 10 is 5 200 s (it took hours unchecked)
 ROD_RUN_COST_MAX_S = 300.0
 #: modelled CPU seconds of a non-linear map (lamsa.core.rod_cost.map_cost, the same worst

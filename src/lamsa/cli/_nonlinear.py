@@ -47,21 +47,29 @@ def register(sub) -> None:
 def validate(args) -> None:
     """The run's modelled cost against --max-cost (pure Python, before any import)."""
     check_run_cost(args.segments, args.tau, args.max_cost, flight=not args.no_flight,
-                   error_estimate=not args.no_error_estimate)
+                   error_estimate=not args.no_error_estimate,
+                   thickness=args.thickness_profile or (),
+                   curvature=args.curvature_profile or ())
 
 
 def check_run_cost(segments: int, tau: float, limit: float, *, flight: bool = True,
-                   error_estimate: bool = False, t_max: float | None = None) -> None:
-    """Refuse a rod run whose modelled cost (lamsa.core.rod_cost.run_cost) exceeds limit."""
+                   error_estimate: bool = False, t_max: float | None = None,
+                   thickness=(), curvature=(), runs: int = 1) -> None:
+    """Refuse ``runs`` rod runs whose modelled cost (lamsa.core.rod_cost.run_cost, a
+    profiled rod at its finer step) exceeds limit."""
     from lamsa.core.rod_cost import run_cost  # pure Python
 
-    est = run_cost(segments, tau, flight=flight, error_estimate=error_estimate, t_max=t_max)
+    est = runs * run_cost(segments, tau, flight=flight, error_estimate=error_estimate,
+                          t_max=t_max, thickness=thickness, curvature=curvature)
     if est > limit:
-        raise UserError(f"--segments x --tau: the run is estimated at up to {est:.3g} s of "
+        what = "--segments x --tau" + (" x --thickness-profile" if thickness else "")
+        hints = ("fewer segments, a smaller tau"
+                 + (", a flatter thickness profile" if thickness else "")
+                 + (", --no-flight, --no-error-estimate" if runs == 1 else ""))
+        raise UserError(f"{what}: the run is estimated at up to {est:.3g} s of "
                         f"computing (no lift-off before t_max, the flight to its cap), over "
-                        f"the limit --max-cost {limit:g} s (docs/limits.md); use fewer "
-                        f"segments, a smaller tau, --no-flight, --no-error-estimate, or raise "
-                        f"--max-cost")
+                        f"the limit --max-cost {limit:g} s (docs/limits.md); use {hints}, "
+                        f"or raise --max-cost")
 
 
 def solve(args, **kwargs):

@@ -19,7 +19,7 @@ __all__ = [
     "BETA_MIN", "BETA_MAX", "TAU_MIN", "TAU_MAX", "H_MAX",
     "RTOL_MIN", "RTOL_MAX", "T_RTOL_MIN", "T_RTOL_MAX", "TAU_RTOL_MIN", "TAU_RTOL_MAX",
     "BOUNDARY_TOL_MIN", "BOUNDARY_TOL_MAX",
-    "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MAX", "ROD_FLIGHT_STEPS_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX", "MS_TAU_MIN",
+    "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MIN", "ROD_TAU_MAX", "ROD_FLIGHT_STEPS_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX", "MS_TAU_MIN",
     "SERIES_MODES_MAX", "ParameterTypeError",
     "check_real_scalar", "check_range", "check_shell_groups",
 ]
@@ -74,7 +74,12 @@ ELASTICA_K_MAX = 1e3
 ELASTICA_BETA_MIN = 1e-4
 
 # ------------------------------------------------------------ non-linear rod (dynamics)
-#: the run lasts 5 + 20 tau with steps <= 0.2/N^2: above 100, > 4e7 steps at N = 64
+#: release time of the rod, the one range for the library and the CLI (tau = 0, the step,
+#: besides): the time step is capped at tau/40 and the contact phase runs to 5 + 20 tau, so
+#: the cost grows as 1/tau at small tau and as tau at large tau; inside the range the CLI
+#: bounds it by the cost model (lamsa.core.rod_cost, `--max-cost`).  Below 1e-5 the release
+#: is the step (the shell's TAU_MIN); above 100 a run is > 4e7 steps at N = 64
+ROD_TAU_MIN = TAU_MIN
 ROD_TAU_MAX = 100.0
 #: most time steps of the rod's free flight to the apex: the flight lasts ~ beta V/K (gravity
 #: K/beta in rod units), so a light shell (large beta) flies for ever: beta = 6e4, K = 3 asked
@@ -193,11 +198,11 @@ def check_shell_groups(beta, tau, H) -> tuple[float, float, float]:
 def check_rod_groups(K, beta, tau, H) -> tuple[float, float, float, float]:
     """(K, beta, tau, H) of the non-linear rod, each within its range (the elastica's K, the
     shell's beta (the rod's Newton reports a missing latched state itself); tau = 0 or
-    [TAU_MIN, ROD_TAU_MAX] since the step is capped at tau/40; H <= H_MAX)."""
+    [ROD_TAU_MIN, ROD_TAU_MAX] since the step is capped at tau/40; H <= H_MAX)."""
     return (
         check_range("curvature_length", K, ELASTICA_K_MIN, ELASTICA_K_MAX),
         check_range("beta", beta, BETA_MIN, BETA_MAX),
-        check_range("tau", tau, TAU_MIN, ROD_TAU_MAX, allow_zero=True,
+        check_range("tau", tau, ROD_TAU_MIN, ROD_TAU_MAX, allow_zero=True,
                     reason="tau = 0 is the instantaneous release"),
         check_range("damping H", H, 0.0, H_MAX),
     )

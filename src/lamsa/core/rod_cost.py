@@ -7,6 +7,10 @@ costed to its end ``t_max = 5 + 20 tau`` (as if the rod never lifted off) and ev
 its cap of ``ROD_FLIGHT_STEPS_MAX`` steps.  A run that lifts off stops earlier, typically
 after 1/20 - 1/80 of the contact steps (docs/nonlinear.md), so its measured cost is far
 below the estimate; a run that does not lift off costs about the estimate.
+
+A profiled rod (``thickness`` coefficients b_k, docs/profiled.md section 7) steps
+``profile_step_factor`` times finer (bounded above from the coefficients alone), so its
+steps are costed that many times over.
 """
 
 from __future__ import annotations
@@ -15,8 +19,12 @@ import math
 
 from .limits import ROD_FLIGHT_STEPS_MAX
 
+#: thinnest allowed point of a thickness profile (lamsa.core.shell.profiled.MIN_THICKNESS,
+#: not imported: numpy; tests/test_rod_cost.py checks they agree)
+_MIN_THICKNESS = 0.02
+
 __all__ = ["time_step", "contact_steps", "step_cost", "latched_cost", "run_cost",
-           "map_cost"]
+           "map_cost", "profile_step_factor"]
 
 #: the rod's time-step rule (lamsa.core.rod.default_time_step, not imported: numpy): dt =
 #: DT_FRACTION * 0.5 / N^2, capped at tau / STEPS_PER_TAU (tests/test_rod_cost.py checks
@@ -40,23 +48,47 @@ STEP_PER_SEGMENT_S = 2.5e-7
 LATCHED_S = 1e-2
 #: per segment cubed [s]
 LATCHED_PER_SEGMENT3_S = 2.5e-7
+#: extra per latched-state solve of a profiled rod [s]: its continuation measured 0.05-0.16 s
+#: at N = 16 (uniform: 0.01), 0.02-0.52 s at N = 128, load average 8, rounded up
+PROFILED_LATCHED_S = 0.3
 #: one certified column solve of the linear reference of a map, per tau [s] (milliseconds)
 LINEAR_PER_TAU_S = 2e-2
 
 
-def time_step(n_segments: int, tau: float) -> float:
+def profile_step_factor(thickness=()) -> float:
+    """An upper bound of the factor by which a thickness profile t(X) = 1 + sum b_k
+    cos(2 pi k X) shrinks the rod's time step (beyond the paper; docs/limits.md).
+
+    The rod divides its step by max_j sqrt(B_j L_j/m_j) (``lamsa.core.rod.nonlinear_jump``):
+    at an interior joint between edges of thickness a and b, B = (a^3 + b^3)/2 and
+    m/L = (a + b)/2, so B L/m = a^2 - a b + b^2 <= max(a, b)^2 (the end nodes carry B = 1
+    and half an edge: B L/m = 1/t_e).  Hence the factor is at most
+    max(1, max t, 1/sqrt(min t)) <= max(1, 1 + sum |b_k|, 1/sqrt(t_min)); t_min is not
+    known without numpy, but t >= 1 - sum |b_k| where that is positive, and a profile is
+    refused below ``MIN_THICKNESS`` anyway, so 1/sqrt(t_min) <= 1/sqrt(MIN_THICKNESS)."""
+    s = sum(abs(float(b)) for b in thickness)
+    if not s:
+        return 1.0
+    lower = 1.0 - s
+    thinnest = lower if lower > _MIN_THICKNESS else _MIN_THICKNESS
+    return max(1.0, 1.0 + s, 1.0 / math.sqrt(thinnest))
+
+
+def time_step(n_segments: int, tau: float, thickness=()) -> float:
     """The rod's default time step: 0.2/N^2, capped at tau/40 (as
-    ``lamsa.core.rod.default_time_step``). Beyond the paper."""
+    ``lamsa.core.rod.default_time_step``), divided by :func:`profile_step_factor` (a lower
+    bound of a profiled rod's step). Beyond the paper."""
     dt = DT_FRACTION * 0.5 / n_segments**2
     if tau > 0:
         dt = min(dt, tau / STEPS_PER_TAU)
-    return dt
+    return dt / profile_step_factor(thickness) if thickness else dt
 
 
-def contact_steps(n_segments: int, tau: float, t_max: float | None = None) -> int:
+def contact_steps(n_segments: int, tau: float, t_max: float | None = None,
+                  thickness=()) -> int:
     """Steps of a contact phase run to its end (``t_max``, default 5 + 20 tau)."""
     t_max = 5.0 + 20.0 * tau if t_max is None else t_max
-    return math.ceil(t_max / time_step(n_segments, tau))
+    return math.ceil(t_max / time_step(n_segments, tau, thickness))
 
 
 def step_cost(n_segments: int) -> float:
@@ -79,20 +111,25 @@ def _levels(n_segments: int, error_estimate: bool) -> list[int]:
 
 
 def run_cost(n_segments: int, tau: float, *, flight: bool = True, error_estimate: bool = False,
-             t_max: float | None = None, latched: bool = True) -> float:
+             t_max: float | None = None, latched: bool = True, thickness=(),
+             curvature=()) -> float:
     """Modelled CPU seconds of one ``nonlinear_jump`` run, an upper bound: the contact phase
     to ``t_max`` (default 5 + 20 tau), the flight to its cap, the runs at N/2, N/4, N/8 of
-    the error estimate (time step f^2 dt at N/f), and (``latched``) their latched states.
+    the error estimate (time step f^2 dt at N/f), and (``latched``) their latched states;
+    a profiled rod (``thickness``) at its finer step, the flight's step cap unchanged, and
+    (``thickness`` or ``curvature``) its dearer latched states.
     Beyond the paper (docs/limits.md)."""
     n = int(n_segments)
-    dt = time_step(n, tau)
+    dt = time_step(n, tau, thickness)
     t_max = 5.0 + 20.0 * tau if t_max is None else float(t_max)
     total = 0.0
     for f in _levels(n, error_estimate):
         steps = math.ceil(t_max / (dt * f * f))
         if flight:
             steps += ROD_FLIGHT_STEPS_MAX
-        total += steps * step_cost(n // f) + (latched_cost(n // f) if latched else 0.0)
+        if latched:
+            total += latched_cost(n // f) + (PROFILED_LATCHED_S if thickness or curvature else 0.0)
+        total += steps * step_cost(n // f)
     return total
 
 

@@ -45,6 +45,9 @@ PHASE_COARSE = 128
 PHASE_FINE = 256
 #: segments of the non-linear rod (even; the cost grows like N^3)
 SEGMENTS_RANGE = (4, 128)
+#: the rod's release times in the explorer (an interactive cap inside the library's range,
+#: lamsa.core.limits.ROD_TAU_MIN..ROD_TAU_MAX: outside, a run costs ~1/tau or ~tau)
+ROD_TAU_RANGE = (1e-3, 10.0)
 #: samples of the jump panel: R(T) and V(T) times, shape frames, shape points
 N_T = 600
 N_FRAMES = 61
@@ -116,11 +119,10 @@ def parse_segments(text) -> int:
 
 
 def check_rod_tau(tau: float, protocol: str) -> None:
-    """The rod's release-time range (``lamsa nonlinear --tau``)."""
-    from lamsa.cli import _limits as L
-
-    if not (L.ROD_TAU_MIN <= tau <= L.ROD_TAU_MAX):
-        raise FieldError("K", f"the rod needs tau in [{L.ROD_TAU_MIN:g}, {L.ROD_TAU_MAX:g}] "
+    """The explorer's release-time range of the rod (ROD_TAU_RANGE)."""
+    lo, hi = ROD_TAU_RANGE
+    if not (lo <= tau <= hi):
+        raise FieldError("K", f"the rod needs tau in [{lo:g}, {hi:g}] "
                               f"(docs/limits.md); tau = {tau:g} here")
 
 

@@ -203,7 +203,7 @@ def efficiency_curves(
         for t in sorted(requests):
             who = requests[t]
             if budget is not None:
-                cost = column_cost(t, H, len(who), rtol)
+                cost = column_cost(t, H, len(who), rtol, modes=modes)
                 if bounded and budget.spent + cost > budget.limit:
                     return False
                 budget.spent += cost

@@ -10,7 +10,7 @@ import math
 
 from ..limits import SERIES_MODES_MAX
 
-__all__ = ["column_cost", "grid_cost", "COST_PER_CURVE_S"]
+__all__ = ["column_cost", "grid_cost", "boundary_cost", "series_modes", "COST_PER_CURVE_S"]
 
 # A cost model of one column solve, for the limits of `lamsa efficiency` (docs/limits.md):
 # CPU seconds measured on one core of the 2-core reference machine (docs/efficiency.md),
@@ -40,15 +40,31 @@ COST_PER_CURVE_S = 0.2
 _RTOL = 1e-6
 
 
+def series_modes(tau: float, rtol: float = _RTOL, modes="converged") -> float:
+    """Modes of the series at tau > 0: an explicit count as given (``--modes N``), the
+    paper's ceil(sqrt(2/(pi tau))) (SI "Phase diagram"), or the 'converged' policy's
+    ~ (pi^3 tau rtol)^(-1/2); at most ``SERIES_MODES_MAX``.  Beyond the paper."""
+    if isinstance(modes, str) and modes.strip().isdigit():
+        modes = int(modes)
+    if isinstance(modes, int) and not isinstance(modes, bool):
+        n = float(modes)
+    elif modes == "paper":
+        n = math.ceil(math.sqrt(2.0 / (math.pi * tau)))
+    else:
+        n = math.sqrt(1.0 / (math.pi**3 * tau * rtol))
+    return min(max(n, 1.0), float(SERIES_MODES_MAX))
+
+
 def column_cost(tau: float, H: float, n_beta: int, rtol: float = _RTOL,
-                method: str = "columns") -> float:
-    """Modelled CPU seconds of one column solve of ``n_beta`` betas at (tau, H).
+                method: str = "columns", modes="converged") -> float:
+    """Modelled CPU seconds of one column solve of ``n_beta`` betas at (tau, H) with the
+    series of ``modes`` (:func:`series_modes`).
 
     ``method='jump'``: the reference path, one jump() solve per beta and point (costed as
     an over-damped column).  Beyond the paper (constants above)."""
     if tau <= 0:
         return COST_TAU0_S * n_beta
-    n = min(math.sqrt(1.0 / (math.pi**3 * tau * rtol)), float(SERIES_MODES_MAX))
+    n = series_modes(tau, rtol, modes)
     over = n_beta * (COST_JUMP_S + COST_JUMP_PER_MODE_S * n + COST_JUMP_PER_TAU_S * tau)
     if method == "jump":
         point = COST_POINT_S + COST_POINT_PER_MODE2_S * n * n + COST_POINT_PER_TAU_S * tau
@@ -58,7 +74,8 @@ def column_cost(tau: float, H: float, n_beta: int, rtol: float = _RTOL,
     return COST_COLUMN_S + COST_PER_MODE_S * n + COST_PER_TAU_S * tau
 
 
-def grid_cost(taus, Hs, n_beta: int, rtol: float = _RTOL, method: str = "columns") -> float:
+def grid_cost(taus, Hs, n_beta: int, rtol: float = _RTOL, method: str = "columns",
+              modes="converged") -> float:
     """Modelled CPU seconds of the initial grid (every tau x every H, all betas) plus the
     per-curve work: the estimate a run is refused on (docs/limits.md)."""
     taus = [float(t) for t in taus]
@@ -67,6 +84,29 @@ def grid_cost(taus, Hs, n_beta: int, rtol: float = _RTOL, method: str = "columns
     for H in Hs:
         over = method == "jump" or float(H) ** 2 / 4.0 >= math.pi**4
         if over not in cache:
-            cache[over] = sum(column_cost(t, float(H), n_beta, rtol, method) for t in taus)
+            cache[over] = sum(column_cost(t, float(H), n_beta, rtol, method, modes)
+                              for t in taus)
         total += cache[over]
     return total + COST_PER_CURVE_S * n_beta * len(list(Hs))
+
+
+#: edges (changes of jump / no jump along tau) costed per beta by :func:`boundary_cost`:
+#: the boundary and one more (a jumping window below it); more are paid as they come
+BOUNDARY_EDGES_PER_BETA = 2
+
+
+def boundary_cost(taus, H: float, n_beta: int, tol: float, rtol: float = _RTOL,
+                  modes="converged") -> float:
+    """Modelled CPU seconds of ``lamsa.sweep.boundary``: the scan (one column of all betas
+    per tau of ``taus``) and the bisection of ``BOUNDARY_EDGES_PER_BETA`` edges per beta
+    (single-beta columns at the scan's dearest tau, from the scan ratio down to relative
+    width ``tol``).  The re-scans of a shell that still jumps at the top of the scan are
+    not included.  Beyond the paper (docs/limits.md)."""
+    taus = sorted(float(t) for t in taus)
+    scan = sum(column_cost(t, H, n_beta, rtol, modes=modes) for t in taus)
+    ratio = taus[-1] / taus[0] if len(taus) < 2 else taus[1] / taus[0]
+    ratio = max(ratio, 1.0 + tol)
+    steps = max(1, math.ceil(math.log2(math.log(ratio) / math.log1p(tol)))) \
+        if ratio > 1.0 + tol else 0
+    dearest = max(column_cost(t, H, 1, rtol, modes=modes) for t in (taus[0], taus[-1]))
+    return scan + n_beta * BOUNDARY_EDGES_PER_BETA * steps * dearest
