@@ -583,3 +583,15 @@ def test_efficiency_costs_explicit_modes(capsys):
     code, _, err = run(capsys, "efficiency", "--beta", "10", "--damping", "25",
                        "--tau", "0.01:1:30", "--modes", "400000", "--no-refine")
     assert code == 2 and "--max-cost 60 s" in err
+
+
+@pytest.mark.skipif(not Path("/proc/version").exists(), reason="needs Linux /proc")
+def test_output_in_a_folder_that_takes_no_files_is_refused_before_work(capsys):
+    # issue 17 re-check: root passes os.access in /proc, so `phase -o /proc/x.nc` failed
+    # only after the computation with an internal error (exit 1); now a probe file is made
+    code, _, err = run(capsys, "phase", "--beta", "1:3:3", "--tau", "0.1:1:3",
+                       "--damping", "0", "-o", "/proc/x.nc")
+    assert code == 2 and "cannot create a file in /proc" in one_line_error(err)
+    code, _, err = run(capsys, "plot-release", "--beta", "10", "--tau", "0.05",
+                       "--damping", "0.1", "-o", "/proc/x.png")
+    assert code == 2 and "/proc/x.png" in one_line_error(err)

@@ -121,7 +121,7 @@ def test_cli_nonlinear_map_netcdf_and_plot(tmp_path, capsys):
     (["--curvature", "0.5:7:3"], "2 pi"),
     (["--curvature", "0:1:3"], "0 is outside the allowed range"),
     (["--curvature", "0.1:1:200", "--tau", "0.01:1:100:log"], "exceed the limit"),
-    (["--tau", "1e-4"], "outside the allowed range"),
+    (["--tau", "1e-6"], "outside the allowed range"),  # below ROD_TAU_MIN = 1e-5
     (["--segments", "24"], "divisible by 16"),
     (["--tau-block", "2"], "--tau-block"),
 ])

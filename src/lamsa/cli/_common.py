@@ -337,6 +337,24 @@ def _check_parent(label: str, p: Path) -> None:
         raise UserError(f"{label}: cannot write {p}: the directory {parent} is not writable")
 
 
+def _probe(label: str, p: Path, folder: Path) -> None:
+    """Create and remove a temporary file in ``folder``, as the atomic write will: the
+    permission bits (``os.access``) do not tell everything (root in ``/proc``, a read-only
+    mount, a full disk: `phase -o /proc/x.nc` failed after the computation, issue 17)."""
+    import tempfile
+
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".lamsa-probe-", dir=folder)
+    except OSError as exc:
+        raise UserError(f"{label}: cannot write {p}: cannot create a file in {folder} "
+                        f"({exc.strerror or exc})") from None
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
+
+
 def check_output_file(label: str, path: str, *, overwrite: bool, suffixes=None) -> Path:
     """Refuse a file output that cannot or must not be written (before any computation)."""
     p = Path(path)
@@ -345,9 +363,11 @@ def check_output_file(label: str, path: str, *, overwrite: bool, suffixes=None) 
     from lamsa.output import check_output_path
 
     try:
-        return check_output_path(p, overwrite=overwrite)
+        out = check_output_path(p, overwrite=overwrite)
     except ValueError as exc:
         raise UserError(f"{label}: cannot write {exc}") from None
+    _probe(label, p, Path(out).absolute().parent)
+    return out
 
 
 def check_output_folder(label: str, path: str, *, overwrite: bool) -> Path:
@@ -364,6 +384,7 @@ def check_output_folder(label: str, path: str, *, overwrite: bool) -> Path:
         if not overwrite and any(not c.name.startswith(".") for c in p.iterdir()):
             raise UserError(f"{label} {p}: the folder is not empty; pass --overwrite to "
                             "replace the files lamsa writes there")
+        _probe(label, p, p)
         return p
     _check_parent(label, p)
     return p
