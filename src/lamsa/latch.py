@@ -151,10 +151,15 @@ class ReleaseFit:
 
 
 def _window_samples(T, f, t_end):
+    """F/F0 at FIT_SAMPLES uniform points of [0, 2 t_end], linear between the given samples;
+    at a repeated time (the jump of a moving latch's force at T = 0+, the edge's drop) the
+    last value counts (the right limit: the fit sees f(0+), not the latched 1)."""
     window = 2.0 * t_end
     ts = np.linspace(0.0, window, FIT_SAMPLES)
     order = np.argsort(T, kind="stable")
-    fs = np.interp(ts, np.asarray(T)[order], np.asarray(f)[order], right=0.0)
+    T, f = np.asarray(T, dtype=float)[order], np.asarray(f, dtype=float)[order]
+    last = np.r_[T[1:] != T[:-1], True]
+    fs = np.interp(ts, T[last], f[last], right=0.0)
     fs[ts > t_end] = 0.0
     return ts, fs, window
 
@@ -305,7 +310,8 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
     if not (math.isfinite(t_end) and t_end > 0):
         return LatchResult(run, body, latch)
     if run.fine_force is not None:
-        # the rod's force at every rod step: the fit does not depend on the output dt
+        # the force at every rod step, or from the contact ODE's dense output every 1e-4:
+        # the fit does not depend on the output dt (docs/latch.md)
         fit = fit_release(run.fine_force[0], run.fine_force[1], t_end)
     else:
         fit = fit_release(run.T, run.f, t_end)
@@ -333,9 +339,44 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
         replay = _rod_prescribed_jump(body, tabulated(ts, fs),
                                       (run.T_jump if run.jumped else ts[-1] + 10.0) + 5.0)
     elif math.isfinite(run.unlatch_time):
-        ts, fs = run.force_protocol_samples()
+        if run.fine_force is not None:
+            ts, fs = _replay_table(run.fine_force[0], run.fine_force[1])
+        else:
+            ts, fs = run.force_protocol_samples()
         replay = prescribed_jump(body, tabulated(ts, fs), REPLAY_MODES)
     return LatchResult(run, body, latch, fit, fitted, expo, replay)
+
+
+# Spacing of the replayed force table of the modal bodies, taken from the dense samples
+# (every REPLAY_STRIDE-th of the 1e-4 ones): piecewise linear, its error is ~ h^2 |f''|/8
+# ~ 3e-8 |f''| at h = 5e-4, and the replay's cost grows with the pieces x REPLAY_MODES
+# (the default shell case: 0.4 s at 5e-4, 1.5 s at 1e-4, 0.3 s before at --dt 1e-3).
+REPLAY_STRIDE = 5
+# At most this many pieces in the replayed table (a long contact, up to t_max = 100, takes a
+# larger stride, chosen from the dense samples alone: still independent of dt).
+REPLAY_MAX_PIECES = 4000
+
+
+def _replay_table(T, f):
+    """(T, f) of the produced force (the dense samples of ``LatchRun.fine_force``, every
+    ``REPLAY_STRIDE``-th and the last) as a table: latched value 1 at T = 0, times strictly
+    increasing (a repeated time, the jump of a moving latch's force at T = 0+, moved 1e-12
+    later), and the drop to 0 at the end 1e-12 after the last sample (the edge's drop; ~0
+    already after a separation)."""
+    T, f = np.asarray(T, dtype=float), np.asarray(f, dtype=float)
+    keep = np.zeros(T.size, bool)
+    keep[::max(REPLAY_STRIDE, -(-T.size // REPLAY_MAX_PIECES))] = True
+    keep[-1] = True
+    if T.size > 1 and T[1] <= T[0]:
+        keep[1] = True  # f(0+) of a latch moving at T = 0
+    ts, fs = T[keep].copy(), f[keep].copy()
+    fs[0] = 1.0
+    for i in range(1, ts.size):
+        if ts[i] <= ts[i - 1]:
+            ts[i] = ts[i - 1] + 1e-12
+    if fs[-1] != 0.0:
+        ts, fs = np.r_[ts, ts[-1] + 1e-12], np.r_[fs, 0.0]
+    return ts, fs
 
 
 def to_record(res: LatchResult, body_name: str | None = None) -> dict:

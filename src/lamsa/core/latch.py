@@ -541,8 +541,10 @@ class LatchRun:
     ledger: dict = field(repr=False)
     dt: float = DEFAULT_DT
     n_modes: int = 1
-    #: rod only: (T, f, step) of the produced force at every rod step of the contact phase
-    #: (the replay of the force as a prescribed protocol uses these)
+    #: (T, f, step) of the produced force in the contact phase, independent of ``dt``:
+    #: the rod's force at every rod step; the modal bodies' at a spacing ``step`` (1e-4)
+    #: from the contact ODE's dense output, and at the contact's end (the effective-release
+    #: fit and the replay of the force as a prescribed protocol use these; docs/latch.md)
     fine_force: tuple | None = field(default=None, repr=False)
 
     def force_protocol_samples(self):
@@ -669,6 +671,24 @@ class _Contact:
         yrel = np.array([h(X) for X in Y[2 * nd].tolist()]) - self.y0
         u_low = self.b.hold * (self._wsum - self.b.w @ Y[:nd])
         return 1.0 - (yrel - u_low) / self.C
+
+    def ms_forces(self, Y) -> np.ndarray:
+        """f of :meth:`force` (mass-spring) at the states Y[:, j], vectorised (the dense
+        samples of the fit; the same formula, tests/test_latch_fit.py)."""
+        geo, mot = self.geo, self.mot
+        X, V = np.asarray(Y[0], dtype=float), np.asarray(Y[1], dtype=float)
+        Zi, G = self.b.hold, self.b.c
+        p = geo.slope(X)
+        q = (p - self.mu) / (1.0 + self.mu * p)
+        if mot.kind == "speed":
+            m = np.zeros_like(V)
+        elif mot.kind == "constant" or math.isinf(mot.speed):
+            m = np.full_like(V, mot.force)
+        else:
+            m = mot.force * np.maximum(0.0, 1.0 - V / mot.speed)
+        num = Zi - (geo.height(X) - self.y0) - G * p * V - geo.curvature(X) * V * V \
+            - p * self.gain * m
+        return num / (Zi + p * q * self.gain)
 
     def _shell_rhs(self, y):
         """The shell's right-hand side, in Python: the same operations in the same order
@@ -857,11 +877,15 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
         grid = np.arange(math.floor(t / dt) + 1, math.ceil(t_end / dt)) * dt
         for tg in grid[(grid > t) & (grid < t_end)]:
             record_contact(float(tg), sol.sol(tg))
-        if not cx.ms and t_end > t:
-            # f sampled finely for the hand-over of the quasi-static modes (docs/latch.md)
+        if t_end > t:
+            # f sampled finely from the solver's dense output, whatever the output dt: the
+            # hand-over of the shell's quasi-static modes, the effective-release fit and the
+            # replayed force use these (docs/latch.md, "How the fit samples the force")
             nf = min(int(math.ceil((t_end - t) / _REPLAY_STEP)), MAX_STEPS)
             tf = np.linspace(t, t_end, nf + 1)
-            fine.extend(zip(tf[:-1].tolist(), cx.shell_forces(sol.sol(tf[:-1])).tolist()))
+            Yf = sol.sol(tf[:-1])
+            ff = (cx.ms_forces(Yf) if cx.ms else cx.shell_forces(Yf)).tolist()
+            fine.extend(zip(tf[:-1].tolist(), ff))
         y = np.array(hit[2] if hit else sol.y[:, -1], dtype=float)
         t = t_end
         if hit is None:
@@ -906,6 +930,7 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
         unlatch_time, unlatch_reason = t, name
         break
     # ------------------------------------------------------------ free phase
+    t_contact_end, y_contact_end = t, y
     if status == "undecided" and last is not None and t < t_max:
         fine.append((t, float(cx.force(last)[0])))
         status, msg, T_jump = _free_phase(body, latch, cx, last, t, unlatch_reason, dt, t_max,
@@ -932,9 +957,17 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
     }
     ledger = {"motor_work": lr[:, 0], "friction_loss": lr[:, 1], "damping_loss": lr[:, 2],
               "latch_kinetic_energy": lr[:, 3], "body_energy": lr[:, 4]}
+    if t_contact_end > 0 and (not fine or fine[-1][0] < t_contact_end):
+        # the contact's last state (lift-off under the latch, a stuck latch, t_max)
+        fine.append((t_contact_end, float(cx.force(y_contact_end)[0])))
+    fine_force = None
+    if fine:
+        fine_force = (np.array([r[0] for r in fine]), np.array([r[1] for r in fine]),
+                      _REPLAY_STEP)
     return LatchRun(status, msg, stuck, reason, jumped, T_jump if jumped else math.nan, vto,
                     eff, unlatch_time, unlatch_reason, metrics, T, arr[:, 1], arr[:, 2],
-                    arr[:, 3], arr[:, 4], vel, acc, arr[:, 7], ledger, dt, body.n_modes)
+                    arr[:, 3], arr[:, 4], vel, acc, arr[:, 7], ledger, dt, body.n_modes,
+                    fine_force)
 
 
 #: the shell's contact phase through the compiled DOP853 of lamsa.core.latch_ivp (issue
