@@ -9,7 +9,11 @@ Goals (docs/design.md, "Speed"):
 Baselines measured in the same run, for ratios: one uniform ``jump`` (the certified series)
 at the same groups, and the cost of one *new* thickness profile (eigenproblems included),
 which is what each step of a design run pays.  Best-of-5 times; the machine is noisy.
-``--quick`` skips the design run.
+3. batched evaluations (docs/design.md, "Batched evaluations"): a rod design and a linear
+   design, each run serially (threads=1) and batched on one thread per core, in the same
+   run: CPU and wall time of both, their ratio, and that the two results are identical.
+
+``--quick`` skips the design runs; ``--batch`` runs part 3 only.
 """
 
 from __future__ import annotations
@@ -100,11 +104,59 @@ def design_run() -> None:
           f"(goal < 60 s)")
 
 
+def _timed(func):
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = func()
+    return time.perf_counter() - t0, time.process_time() - c0, out
+
+
+def batched_runs() -> None:
+    import json
+    from pathlib import Path
+
+    import lamsa
+    from lamsa.device import Device
+
+    threads = os.cpu_count() or 1
+    steel = Device.from_toml(Path(__file__).resolve().parents[1] / "examples"
+                             / "spring_steel_strip.toml")
+    pet = Device(length="5 cm", width="1 cm", thickness="0.25 mm",
+                 radius_of_curvature="30 cm", modulus="4 GPa", density="1380 kg/m^3",
+                 release_time="1 ms", damping=0.1)
+    runs = [("rod, release_time + thickness, N = 32, maxiter 6, popsize 6", steel,
+             ("release_time", "thickness"), dict(model="nonlinear", maxiter=6, popsize=6)),
+            ("linear, 2 + 2 profile coefficients, maxiter 8, popsize 8", pet,
+             ("thickness_profile", "curvature_profile"),
+             dict(model="linear", n_coefficients=2, maxiter=8, popsize=8))]
+    print(f"3. batched evaluations: serial (threads=1) vs batched (threads={threads})")
+    for label, dev, vary, kw in runs:
+        lamsa.design(dev, "efficiency", vary, **dict(kw, maxiter=1, popsize=2), threads=1)
+        out = {}
+        for th in (1, threads, 1, threads):  # interleaved: the load drifts
+            w, c, r = _timed(lambda th=th: lamsa.design(dev, "efficiency", vary, threads=th,
+                                                        **kw))
+            best = out.get(th)
+            if best is None or w < best[0]:
+                out[th] = (w, c, r)
+        (w1, c1, r1), (wn, cn, rn) = out[1], out[threads]
+        same = (json.dumps(r1.to_dict(), sort_keys=True, default=str)
+                == json.dumps(rn.to_dict(), sort_keys=True, default=str))
+        print(f"   {label}: {r1.n_evaluations} evaluations; serial {w1:.2f} s wall "
+              f"{c1:.2f} s CPU; batched {wn:.2f} s wall {cn:.2f} s CPU; wall ratio "
+              f"{w1 / wn:.2f}, CPU ratio {c1 / cn:.2f}; identical: {same} "
+              f"(load {os.getloadavg()[0]:.1f})")
+
+
 def main() -> None:
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    if "--batch" in sys.argv:
+        batched_runs()
+        print(f"load average {os.getloadavg()[0]:.1f}")
+        return
     one_evaluation()
     if "--quick" not in sys.argv:
         design_run()
+        batched_runs()
     print(f"load average {os.getloadavg()[0]:.1f}")
 
 

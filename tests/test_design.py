@@ -182,6 +182,7 @@ def test_cli_design_json_and_plot(tmp_path, capsys):
 @pytest.mark.parametrize("extra, fragment", [
     (["--vary", "width"], "--vary"), (["--constraint", "latch_force<=2kg"], "N"),
     (["--bounds", "radius=1:2"], "radius"), (["--maxiter", "0"], "--maxiter"),
+    (["--threads", "0"], "--threads"), (["--threads", "two"], "--threads"),
     (["--plot", "x.txt"], "--plot"), (["--objective", "speed"], "invalid choice"),
 ])
 def test_cli_design_bad_input_exit_2(extra, fragment, capsys):
@@ -220,3 +221,54 @@ def test_one_blas_thread_reaches_scipys_openblas():
 
         blas = [i for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
         assert blas and all(i["num_threads"] == 1 for i in blas)
+
+
+# ------------------------------------------------------------ batched evaluations (issue 12)
+def _same(r1, r2):
+    # bit for bit: json writes every float as its shortest round-trip repr (NaN as NaN)
+    return (json.dumps(r1.to_dict(), sort_keys=True, default=str)
+            == json.dumps(r2.to_dict(), sort_keys=True, default=str))
+
+
+def test_optimise_batch_sees_generations_in_order_and_changes_nothing():
+    def f(x):
+        return -((x[0] - 0.3) ** 2) - 2 * (x[1] + 0.1) ** 2
+
+    sizes = []
+
+    def batch(xs):
+        sizes.append(len(xs))
+        assert all(-1 <= v <= 1 for x in xs for v in x) and all(x[0] <= 0.6 for x in xs)
+        return [f(x) for x in xs]  # the same values as f: the result must not change
+
+    def feasible(x):
+        return x[0] <= 0.6
+
+    a = optimise(f, [(-1, 1), (-1, 1)], feasible, seed=3, maxiter=5, popsize=6)
+    b = optimise(f, [(-1, 1), (-1, 1)], feasible, seed=3, maxiter=5, popsize=6, batch=batch)
+    assert np.array_equal(a[0], b[0]) and a[1] == b[1] and a[2] == b[2]
+    assert max(sizes) > 1  # whole generations reached the batch
+
+
+def test_design_rod_batch_on_threads_equals_serial_bit_for_bit():
+    # the rod candidates of a generation run on 2 threads (the numba kernels release the
+    # GIL): every answer, the optimum and the count are those of the serial run exactly
+    dev = Device.from_toml(EXAMPLES / "spring_steel_strip.toml")
+    kw = dict(model="nonlinear", rod_segments=16, maxiter=2, popsize=3)
+    serial = lamsa.design(dev, "efficiency", ("release_time", "thickness"), threads=1, **kw)
+    batched = lamsa.design(dev, "efficiency", ("release_time", "thickness"), threads=2, **kw)
+    assert _same(serial, batched) and serial.n_evaluations == batched.n_evaluations > 10
+
+
+def test_design_linear_profiles_batch_on_threads_equals_serial_bit_for_bit():
+    kw = dict(n_coefficients=1, model="linear", maxiter=2, popsize=3)
+    serial = lamsa.design(Device(**PET), "efficiency", ("thickness_profile",), threads=1, **kw)
+    batched = lamsa.design(Device(**PET), "efficiency", ("thickness_profile",), threads=2, **kw)
+    assert _same(serial, batched)
+
+
+def test_design_threads_refused():
+    with pytest.raises(ValueError, match="threads"):
+        lamsa.design(Device(**PET), "efficiency", ("radius",), threads=0)
+    with pytest.raises(ValueError, match="threads"):
+        lamsa.design(Device(**PET), "efficiency", ("radius",), threads=10_000)

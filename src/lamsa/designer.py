@@ -71,12 +71,19 @@ class DesignResult:
 
 
 def optimise(f, bounds, feasible=None, *, x_start=None, seed=0, maxiter=30, popsize=10,
-             polish=True):
+             polish=True, batch=None):
     """Maximise ``f`` over the box ``bounds`` subject to ``feasible(x)`` (global, then local).
 
     Returns ``(x_best, f_best, n_evaluations)``.  Infeasible points score -inf, so the result
     is feasible whenever any evaluated point was (``x_start``, if given and feasible, is
     always evaluated and kept if nothing better is found).
+
+    The global stage evaluates each generation as one batch (differential evolution with
+    ``updating='deferred'``, ``vectorized=True``): ``batch(xs) -> values`` (default: ``f``
+    on each point in turn) receives the in-bounds, feasible points of a generation in
+    population order; the bookkeeping (count, best so far) then runs in that order, so any
+    ``batch`` that returns the values ``f`` would gives bit-identical results (beyond the
+    paper; docs/design.md, "Batched evaluations").  The local polish is sequential.
     """
     from scipy.optimize import differential_evolution, minimize
 
@@ -84,30 +91,47 @@ def optimise(f, bounds, feasible=None, *, x_start=None, seed=0, maxiter=30, pops
     hi = np.array([b[1] for b in bounds], dtype=float)
     count = [0]
     best = [None, -math.inf]
+    if batch is None:
+        def batch(xs):
+            return [f(x) for x in xs]
 
-    def score(x):
-        x = np.asarray(x, dtype=float)
-        if np.any(x < lo) or np.any(x > hi):
-            return -math.inf
-        if feasible is not None and not feasible(x):
-            return -math.inf
-        count[0] += 1
-        v = float(f(x))
-        if not math.isfinite(v):
-            return -math.inf
-        if v > best[1]:
-            best[0], best[1] = x.copy(), v
-        return v
+    def scores(points) -> list:
+        points = [np.asarray(x, dtype=float) for x in points]
+        ok = [not (np.any(x < lo) or np.any(x > hi))
+              and (feasible is None or bool(feasible(x))) for x in points]
+        todo = [x for x, good in zip(points, ok) if good]
+        vals = iter(batch(todo) if todo else ())
+        out = []
+        for x, good in zip(points, ok):
+            if not good:
+                out.append(-math.inf)
+                continue
+            count[0] += 1
+            v = float(next(vals))
+            if not math.isfinite(v):
+                out.append(-math.inf)
+                continue
+            if v > best[1]:
+                best[0], best[1] = x.copy(), v
+            out.append(v)
+        return out
 
     if x_start is not None:
-        score(np.asarray(x_start, dtype=float))
+        scores([x_start])
+
+    def neg_many(X):  # X: (n_variables, n_points), DE's vectorized convention
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[:, None]
+        return np.array([1e30 if v == -math.inf else -v  # finite: DE squares the energies
+                         for v in scores(list(X.T))])
 
     def neg(x):
-        v = score(x)
-        return 1e30 if v == -math.inf else -v  # finite: DE squares the population energies
+        return float(neg_many(np.asarray(x, dtype=float)[:, None])[0])
 
-    de = differential_evolution(neg, list(zip(lo, hi)), seed=seed, maxiter=maxiter,
-                                popsize=popsize, tol=1e-6, polish=False, init="sobol")
+    de = differential_evolution(neg_many, list(zip(lo, hi)), seed=seed, maxiter=maxiter,
+                                popsize=popsize, tol=1e-6, polish=False, init="sobol",
+                                updating="deferred", vectorized=True)
     if polish and best[0] is not None:
         span = hi - lo
         simplex = [best[0]] + [np.clip(best[0] + 0.05 * span[i] * np.eye(len(lo))[i], lo, hi)
@@ -117,6 +141,20 @@ def optimise(f, bounds, feasible=None, *, x_start=None, seed=0, maxiter=30, pops
                           "maxfev": 60 * len(lo)})
     del de
     return best[0], best[1], count[0]
+
+
+def thread_map(func, items, threads: int) -> list:
+    """``[func(i) for i in items]`` on ``threads`` threads, results in order (beyond the
+    paper; docs/design.md).  Pays where ``func`` spends its time with the GIL released
+    (the rod's numba kernels, LAPACK); one thread, or one item, runs in the caller."""
+    items = list(items)
+    if threads <= 1 or len(items) <= 1:
+        return [func(i) for i in items]
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=min(threads, len(items)),
+                            thread_name_prefix="lamsa-design") as pool:
+        return list(pool.map(func, items))
 
 
 def _objective_value(res, objective: str, beta: float) -> float:
@@ -240,6 +278,8 @@ DESIGN_ROD_SEGMENTS = 32
 #: most differential-evolution generations / population factor accepted
 MAX_MAXITER = 500
 MAX_POPSIZE = 100
+#: most threads evaluating a batch (a generation of the global stage)
+MAX_THREADS = 64
 #: points of the objective-against-release-time curves of the figure
 RELEASE_CURVE_POINTS = 25
 #: relative margin a search point must keep from an inequality limit (rounding headroom:
@@ -569,13 +609,32 @@ class _Problem:
         if key in self._cache:
             return self._cache[key]
         self.n_evaluations += 1
-        phys, b, a = self.values(x)
-        try:
-            ans = self._answer(phys, b, a, final)
-        except (ValueError, RuntimeError, ArithmeticError) as exc:
-            ans = {"feasible": False, "reason": str(exc), "objective": -math.inf}
+        ans = self._safe_answer(x, final)
         self._cache[key] = ans
         return ans
+
+    def evaluate_many(self, xs, final: bool = False, threads: int = 1) -> list:
+        """:meth:`evaluate` of every point of ``xs``, the uncached ones on ``threads``
+        threads (:func:`thread_map`); the cache and the count are updated in the order of
+        ``xs``, so the answers and ``n_evaluations`` equal a serial loop's exactly."""
+        keys = [(tuple(np.asarray(x, dtype=float).tolist()), final) for x in xs]
+        todo = {}
+        for k in keys:
+            if k not in self._cache and k not in todo:
+                todo[k] = None
+        new = thread_map(lambda k: self._safe_answer(np.array(k[0]), final), list(todo),
+                         threads)
+        for k, ans in zip(todo, new):
+            self.n_evaluations += 1
+            self._cache[k] = ans
+        return [self._cache[k] for k in keys]
+
+    def _safe_answer(self, x, final):
+        phys, b, a = self.values(x)
+        try:
+            return self._answer(phys, b, a, final)
+        except (ValueError, RuntimeError, ArithmeticError) as exc:
+            return {"feasible": False, "reason": str(exc), "objective": -math.inf}
 
     def _statics_answer(self, phys, b, a, g):
         """Latch force, stored energy, mass, thinnest point: always on the final basis
@@ -684,6 +743,20 @@ class _Problem:
         return True
 
 
+def _check_threads(threads) -> int:
+    """``threads``: None (one per core) or an int in 1..MAX_THREADS."""
+    import os
+
+    from lamsa.core._validate import check_int
+
+    if threads is None:
+        return max(1, min(MAX_THREADS, os.cpu_count() or 1))
+    n = check_int("threads", threads, minimum=1)
+    if n > MAX_THREADS:
+        raise ValueError(f"threads must be in 1..{MAX_THREADS}, got {n}")
+    return n
+
+
 def _one_blas_thread():
     """One BLAS thread while designing: every evaluation of a thickness profile solves a
     new dense eigenproblem of size ~2 n_grid, far too small to gain from threads; on a
@@ -733,7 +806,8 @@ def design(device, objective: str = "jump_height", vary=("thickness", "radius"),
            bounds=None, constraints=(), model: str = "auto",
            n_coefficients: int = DEFAULT_COEFFICIENTS, seed: int = 0, maxiter: int = 20,
            popsize: int = 8, n_grid: int = DESIGN_N_GRID,
-           rod_segments: int = DESIGN_ROD_SEGMENTS, progress=None) -> DeviceDesign:
+           rod_segments: int = DESIGN_ROD_SEGMENTS, progress=None,
+           threads: int | None = None) -> DeviceDesign:
     """The design of a physical device that maximises ``objective`` (beyond the paper;
     docs/design.md).
 
@@ -760,6 +834,13 @@ def design(device, objective: str = "jump_height", vary=("thickness", "radius"),
     model : {'auto', 'linear', 'nonlinear'}
         ``auto``: linear where its documented error at the largest K of the bounds is
         below 1 %, else the rod.
+    threads : int or None
+        Threads evaluating each generation of the global stage (and the sensitivity
+        points) as one batch; None (auto): one per core for the rod, 1 for the linear
+        model (measured: threads do not pay there, docs/design.md).  Every answer equals
+        the serial one
+        bit for bit (the same code runs; docs/design.md, "Batched evaluations"), only
+        the wall time changes.
 
     Returns
     -------
@@ -772,11 +853,11 @@ def design(device, objective: str = "jump_height", vary=("thickness", "radius"),
         return _design(device, objective, vary, bounds=bounds, constraints=constraints,
                        model=model, n_coefficients=n_coefficients, seed=seed, maxiter=maxiter,
                        popsize=popsize, n_grid=n_grid, rod_segments=rod_segments,
-                       progress=progress)
+                       progress=progress, threads=threads)
 
 
 def _design(device, objective, vary, *, bounds, constraints, model, n_coefficients, seed,
-            maxiter, popsize, n_grid, rod_segments, progress) -> DeviceDesign:
+            maxiter, popsize, n_grid, rod_segments, progress, threads) -> DeviceDesign:
     from lamsa.core._validate import check_int
     from lamsa.device import Device
 
@@ -812,23 +893,30 @@ def _design(device, objective, vary, *, bounds, constraints, model, n_coefficien
     if maxiter > MAX_MAXITER or popsize > MAX_POPSIZE:
         raise ValueError(f"maxiter must be <= {MAX_MAXITER} and popsize <= {MAX_POPSIZE}")
     rod_segments = check_int("rod_segments", rod_segments, minimum=8)
+    threads = None if threads is None else _check_threads(threads)
     prob = _Problem(device, objective, vary, bounds, cons, "linear", n_coefficients,
                     n_grid, rod_segments)
     chosen, reason = _choose_model(model, prob)
     prob.model = chosen
+    if threads is None:
+        threads = _check_threads(None) if chosen == "nonlinear" else 1
     x0 = prob.x_start()
     start_ans = prob.evaluate(x0, final=True)
 
-    def f(x):
+    def f_many(xs):
+        out = [a["objective"] if a.get("feasible") else -math.inf
+               for a in prob.evaluate_many(xs, threads=threads)]
         if progress is not None:
             progress(prob.n_evaluations)
-        ans = prob.evaluate(x)
-        return ans["objective"] if ans.get("feasible") else -math.inf
+        return out
+
+    def f(x):
+        return f_many([x])[0]
 
     inside = bool(np.all(x0 >= prob.lo) and np.all(x0 <= prob.hi))
     x, fx, _ = optimise(f, list(zip(prob.lo, prob.hi)), prob.cheap_feasible,
                         x_start=x0 if inside else None, seed=seed, maxiter=maxiter,
-                        popsize=popsize)
+                        popsize=popsize, batch=f_many)
     if x is None:
         raise ValueError("no feasible design within the bounds and constraints: every "
                          f"candidate violated one (e.g. at the start: "
@@ -842,13 +930,18 @@ def _design(device, objective, vary, *, bounds, constraints, model, n_coefficien
     # sensitivities by central differences in the search coordinates
     sens = {}
     step = 1e-3
-    for i, name in enumerate(prob.names):
-        vals = []
+    points = {}
+    for i in range(len(prob.names)):
         for sgn in (1, -1):
             xs = x.copy()
             xs[i] += sgn * step
-            inb = prob.lo[i] <= xs[i] <= prob.hi[i] and prob.cheap_feasible(xs)
-            a = prob.evaluate(xs) if inb else {"feasible": False}
+            if prob.lo[i] <= xs[i] <= prob.hi[i] and prob.cheap_feasible(xs):
+                points[i, sgn] = xs
+    near = dict(zip(points, prob.evaluate_many(list(points.values()), threads=threads)))
+    for i, name in enumerate(prob.names):
+        vals = []
+        for sgn in (1, -1):
+            a = near.get((i, sgn), {"feasible": False})
             vals.append(a["objective"] if a.get("feasible") else None)
         if vals[0] is not None and vals[1] is not None:
             s = (vals[0] - vals[1]) / (2 * step)

@@ -14,7 +14,7 @@ VARIABLES = ("thickness", "radius", "length", "release_time", "thickness_profile
 PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 #: same limits as lamsa.designer (MAX_MAXITER, MAX_POPSIZE, MAX_DESIGN_COEFFICIENTS)
 LIMITS = {"maxiter": (1, 500), "popsize": (2, 100), "coefficients": (1, 6),
-          "seed": (0, 2**32 - 1), "rod_segments": (8, 256)}
+          "seed": (0, 2**32 - 1), "rod_segments": (8, 256), "threads": (1, 64)}
 
 
 def register(sub) -> None:
@@ -50,6 +50,10 @@ def register(sub) -> None:
                    help="population per variable of the global stage (2..100)")
     p.add_argument("--rod-segments", dest="rod_segments", default="32",
                    help="rod resolution N of a non-linear design (8..256, default 32)")
+    p.add_argument("--threads", default="auto", metavar="N",
+                   help="threads evaluating each generation as a batch (1..64; default auto: "
+                        "one per core for the rod, 1 for the linear model; the answers are the "
+                        "same bit for bit, docs/design.md)")
     add_output(p, "--plot", dest="plot", default=None, metavar="FILE", suffixes=PLOT_SUFFIXES,
                help="the design figure: both strips to scale, R(T), objective vs release time")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -70,7 +74,9 @@ def _int(name: str, text) -> int:
 
 
 def _validate(args) -> dict:
-    out = {k: _int(k, getattr(args, k)) for k in LIMITS}
+    out = {k: _int(k, getattr(args, k)) for k in LIMITS
+           if not (k == "threads" and str(args.threads).strip() == "auto")}
+    out.setdefault("threads", None)
     vary = tuple(v.strip() for v in str(args.vary).split(",") if v.strip())
     bad = [v for v in vary if v not in VARIABLES]
     if bad or not vary:
@@ -121,7 +127,8 @@ def run(args) -> int:
                      constraints=constraints, model=args.model,
                      n_coefficients=opts["coefficients"], seed=opts["seed"],
                      maxiter=opts["maxiter"], popsize=opts["popsize"],
-                     rod_segments=opts["rod_segments"], progress=progress)
+                     rod_segments=opts["rod_segments"], progress=progress,
+                     threads=opts["threads"])
     except (DeviceError, ValueError, TypeError) as exc:
         raise UserError(str(exc)) from None
     finally:
