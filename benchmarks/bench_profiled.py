@@ -133,8 +133,8 @@ def batched_runs() -> None:
         lamsa.design(dev, "efficiency", vary, **dict(kw, maxiter=1, popsize=2), threads=1)
         out = {}
         for th in (1, threads, 1, threads):  # interleaved: the load drifts
-            w, c, r = _timed(lambda th=th: lamsa.design(dev, "efficiency", vary, threads=th,
-                                                        **kw))
+            w, c, r = _timed(lambda th=th, dev=dev, vary=vary, kw=kw: lamsa.design(
+                dev, "efficiency", vary, threads=th, **kw))
             best = out.get(th)
             if best is None or w < best[0]:
                 out[th] = (w, c, r)
