@@ -147,16 +147,46 @@ def batched_runs() -> None:
               f"(load {os.getloadavg()[0]:.1f})")
 
 
+def column_runs() -> None:
+    """A linear design whose candidates share (tau, H) (--vary radius: only beta moves),
+    its uniform strips through the column solver vs the per-candidate series."""
+    import lamsa
+    import lamsa.designer as designer
+    from lamsa.device import Device
+
+    pet = Device(length="5 cm", width="1 cm", thickness="0.25 mm",
+                 radius_of_curvature="30 cm", modulus="4 GPa", density="1380 kg/m^3",
+                 release_time="1 ms", damping=0.1)
+    print("4. uniform strips sharing (tau, H): column solver vs one series jump each")
+    out = {}
+    try:
+        for cols in (True, False, True, False):
+            designer.USE_COLUMNS = cols
+            w, c, r = _timed(lambda: lamsa.design(pet, "jump_height", ("radius",),
+                                                  model="linear", threads=1))
+            if cols not in out or w < out[cols][0]:
+                out[cols] = (w, c, r)
+    finally:
+        designer.USE_COLUMNS = True
+    (wc, cc, rc), (ws, cs, rs) = out[True], out[False]
+    print(f"   linear, --vary radius (maxiter 20, popsize 8), {rs.n_evaluations} evaluations: "
+          f"series {ws:.2f} s wall {cs:.2f} s CPU; column {wc:.2f} s wall {cc:.2f} s CPU; "
+          f"CPU ratio {cs / cc:.2f}; optimum {rs.objective_optimum:.6g} vs "
+          f"{rc.objective_optimum:.6g} m (load {os.getloadavg()[0]:.1f})")
+
+
 def main() -> None:
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     if "--batch" in sys.argv:
         batched_runs()
+        column_runs()
         print(f"load average {os.getloadavg()[0]:.1f}")
         return
     one_evaluation()
     if "--quick" not in sys.argv:
         design_run()
         batched_runs()
+        column_runs()
     print(f"load average {os.getloadavg()[0]:.1f}")
 
 

@@ -272,3 +272,33 @@ def test_design_threads_refused():
         lamsa.design(Device(**PET), "efficiency", ("radius",), threads=0)
     with pytest.raises(ValueError, match="threads"):
         lamsa.design(Device(**PET), "efficiency", ("radius",), threads=10_000)
+
+
+def test_column_solver_serves_uniform_strips_sharing_tau_and_H():
+    # --vary radius: every candidate has the same (tau, H), only beta moves, so one column
+    # solve serves the batch; compared with the per-candidate series (jump) of the serial path
+    from lamsa.designer import SEARCH_RTOL, _one_blas_thread, _Problem
+
+    def problem(columns):
+        p = _Problem(Device(**PET), "efficiency", ("radius",), {"radius": (0.05, 0.6)},
+                     (parse_constraint("latch_force<=0.02N"),), "linear", 2, 96, 32)
+        p.use_columns = columns
+        return p
+
+    xs = [np.array([v]) for v in np.log(np.geomspace(0.05, 0.6, 12))]
+    with _one_blas_thread():
+        col = problem(True).evaluate_many(xs)
+        ser = problem(False).evaluate_many(xs)
+    assert sum(a.get("message", "").startswith("column") for a in col) >= 2
+    assert any(not a["feasible"] for a in ser) and any(a["feasible"] for a in ser)
+    for a, b in zip(col, ser):
+        assert a["feasible"] == b["feasible"] and a.get("jumped") == b.get("jumped")
+        if not b["feasible"] or not b["jumped"]:
+            continue
+        assert a["certified"] and b["certified"]
+        # both truncate the modal series of R at SEARCH_RTOL (1e-4 relative): the lift-off
+        # and V^2 move by at most that order (measured: 3e-6 in T_jump, 1e-6 in efficiency)
+        assert a["t_jump_s"] == pytest.approx(b["t_jump_s"], rel=SEARCH_RTOL)
+        assert a["efficiency_percent"] == pytest.approx(b["efficiency_percent"],
+                                                        rel=2 * SEARCH_RTOL)
+        assert a["latch_force_N"] == b["latch_force_N"]  # the same statics code

@@ -278,6 +278,11 @@ DESIGN_ROD_SEGMENTS = 32
 #: most differential-evolution generations / population factor accepted
 MAX_MAXITER = 500
 MAX_POPSIZE = 100
+#: fewest uniform candidates sharing (tau, H) that one column solve serves (measured:
+#: one column of 2 beta costs less than one series jump; docs/design.md)
+COLUMN_MIN_GROUP = 2
+#: the column solver serves such groups (False: the per-candidate series, for comparison)
+USE_COLUMNS = True
 #: most threads evaluating a batch (a generation of the global stage)
 MAX_THREADS = 64
 #: points of the objective-against-release-time curves of the figure
@@ -549,6 +554,8 @@ class _Problem:
         self.lo, self.hi = np.array(lo), np.array(hi)
         self._cache = {}
         self.n_evaluations = 0
+        #: batches of uniform strips sharing (tau, H) go through the column solver
+        self.use_columns = USE_COLUMNS
 
     # --------------------------------------------------------------------- vectors
     def x_start(self) -> np.ndarray:
@@ -622,12 +629,78 @@ class _Problem:
         for k in keys:
             if k not in self._cache and k not in todo:
                 todo[k] = None
-        new = thread_map(lambda k: self._safe_answer(np.array(k[0]), final), list(todo),
-                         threads)
-        for k, ans in zip(todo, new):
+        todo = list(todo)
+        # uniform strips sharing (tau, H): one column solve for all their beta (search only)
+        grouped = self._column_answers(todo) if (self.use_columns and not final
+                                                 and self.model == "linear") else {}
+        rest = [k for k in todo if k not in grouped]
+        new = dict(zip(rest, thread_map(lambda k: self._safe_answer(np.array(k[0]), final),
+                                        rest, threads)))
+        new.update(grouped)
+        for k in todo:
+            ans = new[k]
             self.n_evaluations += 1
             self._cache[k] = ans
         return [self._cache[k] for k in keys]
+
+    def _column_answers(self, keys) -> dict:
+        """Search answers of the uniform strips (t = c = 1) among ``keys`` that share
+        (tau, H) with another candidate, from one :func:`solve_column` per (tau, H): the
+        certified first passage for all their beta at once (beyond the paper; docs/design.md,
+        "Batched evaluations").  Equal to the per-candidate series within the certified
+        brackets (tests/test_design.py)."""
+        if self.nb or self.na or any(self.start_b) or any(self.start_a):
+            return {}
+        groups = {}
+        for k in keys:
+            phys, b, a = self.values(np.array(k[0]))
+            try:
+                g = self.groups(phys)
+            except (ValueError, ArithmeticError):
+                continue
+            groups.setdefault((g["tau"], g["H"]), []).append((k, phys, b, a, g))
+        out = {}
+        for (tau, H), members in groups.items():
+            if len(members) < COLUMN_MIN_GROUP:
+                continue
+            todo = []
+            for k, phys, b, a, g in members:
+                try:
+                    _, ans = self._statics_answer(phys, b, a, g)
+                except (ValueError, ArithmeticError):
+                    continue  # the serial path reports it
+                common = {"beta": g["beta"], "tau": g["tau"], "H": g["H"], "K": g["K"]}
+                bad = self._check(ans, strict=True)
+                if bad:
+                    out[k] = {**ans, **common, "feasible": False, "reason": bad,
+                              "objective": -math.inf}
+                else:
+                    todo.append((k, g, {**ans, **common}))
+            if len(todo) < COLUMN_MIN_GROUP:
+                continue
+            from lamsa.core.shell.sweep_kernels import solve_column
+
+            try:
+                col = solve_column(tau, H, np.array([g["beta"] for _, g, _ in todo]),
+                                   self.sign, rtol=SEARCH_RTOL)
+            except (ValueError, RuntimeError, ArithmeticError):
+                continue  # the serial path answers (or reports) each candidate
+            for i, (k, g, ans) in enumerate(todo):
+                jumped = bool(col.jumped[i])
+                V = float(col.takeoff_velocity[i]) * g["velocity"] if jumped else None
+                ans.update({
+                    "jumped": jumped,
+                    "t_jump_s": float(col.t_jump[i]) * g["time"] if jumped else None,
+                    "takeoff_velocity_m_s": V,
+                    "jump_height_m": V * V / (2 * g["gravity"]) if jumped else 0.0,
+                    "efficiency_percent": float(col.efficiency_percent[i]) if jumped else 0.0,
+                    "certified": bool(col.certified[i]),
+                    "message": "column solver (lamsa.core.shell.sweep_kernels.solve_column)",
+                    "feasible": True})
+                ans["objective"] = (ans["efficiency_percent"] if self.objective == "efficiency"
+                                    else ans["jump_height_m"])
+                out[k] = ans
+        return out
 
     def _safe_answer(self, x, final):
         phys, b, a = self.values(x)
