@@ -302,3 +302,12 @@ def test_column_solver_serves_uniform_strips_sharing_tau_and_H():
         assert a["efficiency_percent"] == pytest.approx(b["efficiency_percent"],
                                                         rel=2 * SEARCH_RTOL)
         assert a["latch_force_N"] == b["latch_force_N"]  # the same statics code
+
+
+def test_design_profile_threads_equal_serial_bit_for_bit():
+    kw = dict(n_thickness=1, n_curvature=0, maxiter=1, popsize=3)
+    a = design_profile(10.0, 0.05, 0.1, threads=1, **kw)
+    b = design_profile(10.0, 0.05, 0.1, threads=2, **kw)
+    assert np.array_equal(a.x, b.x) and a.objective == b.objective
+    assert a.n_evaluations == b.n_evaluations and np.array_equal(a.sensitivity, b.sensitivity,
+                                                                   equal_nan=True)

@@ -169,13 +169,15 @@ def _objective_value(res, objective: str, beta: float) -> float:
 def design_profile(beta: float, tau: float, H: float, *, objective: str = "efficiency",
                    n_thickness: int = 2, n_curvature: int = 2, bound: float = 0.5,
                    min_thickness: float = 0.3, sign: int = -1, seed: int = 0,
-                   maxiter: int = 20, popsize: int = 8) -> DesignResult:
+                   maxiter: int = 20, popsize: int = 8, threads: int = 1) -> DesignResult:
     """The thickness and curvature profile that maximises ``objective`` at fixed groups.
 
     Beyond the paper (docs/design.md).  Variables: b_1..b_nt, a_1..a_nc in [-bound, bound];
     constraint: min t(X) >= ``min_thickness``.  Evaluations use the linear profiled strip
     (:func:`lamsa.core.shell.profiled.profiled_jump`, fast path without the resolution check);
     the optimum is then re-solved with the resolution check and reported with it.
+    ``threads``: each generation evaluated on that many threads (:func:`thread_map`; the
+    result is the serial one bit for bit, docs/design.md "Batched evaluations").
     """
     from lamsa.core._validate import check_int, check_positive
     from lamsa.core.shell.profiled import Profile, profiled_jump
@@ -189,6 +191,7 @@ def design_profile(beta: float, tau: float, H: float, *, objective: str = "effic
                          "not both 0")
     bound = check_positive("bound", bound)
     min_thickness = check_positive("min_thickness", min_thickness)
+    threads = _check_threads(threads)
 
     def split(x):
         return tuple(float(v) for v in x[:nt]), tuple(float(v) for v in x[nt:])
@@ -212,7 +215,8 @@ def design_profile(beta: float, tau: float, H: float, *, objective: str = "effic
     with _one_blas_thread():
         f0 = _objective_value(profiled_jump(beta, tau, H, sign, (), ()), objective, beta)
         x, fx, n = optimise(f, [(-bound, bound)] * (nt + nc), feasible, x_start=x0,
-                            seed=seed, maxiter=maxiter, popsize=popsize)
+                            seed=seed, maxiter=maxiter, popsize=popsize,
+                            batch=lambda xs: thread_map(f, xs, threads))
         b, a = split(x)
         final = profiled_jump(beta, tau, H, sign, b, a)
     fx_checked = _objective_value(final, objective, beta)
