@@ -47,7 +47,10 @@ def test_fit_and_metrics_do_not_depend_on_the_output_dt(body, kw, R):
         assert ec["fits"][k]["residual"] == pytest.approx(ef["fits"][k]["residual"],
                                                           rel=SAME_INPUT_RTOL)
     assert ec["window"] == pytest.approx(ef["window"], rel=EVENT_RTOL)
-    for k in ("takeoff_time", "takeoff_velocity", "efficiency_percent", "unlatch_time"):
+    # the peaks: on the dense samples (contact) and on a grid from the hand-over state to
+    # the lift-off root (free phase), both fixed by the run, not by dt
+    for k in ("takeoff_time", "takeoff_velocity", "efficiency_percent", "unlatch_time",
+              "peak_power", "peak_kinetic_energy", "peak_acceleration"):
         assert coarse[k] == pytest.approx(fine[k], rel=EVENT_RTOL), k
     cf, cc = fine["prescribed_comparison"], coarse["prescribed_comparison"]
     for k in ("best_fit", "exponential_fit", "replayed_force"):
@@ -128,3 +131,40 @@ def test_vectorised_massspring_force_is_the_scalar_one(geometry, motor):
     ref = [cx.force(Y[:, j])[0] for j in range(Y.shape[1])]
     # the same formula with numpy's vectorised geometry instead of its scalar copy: rounding
     np.testing.assert_allclose(cx.ms_forces(Y), ref, rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("body", ["massspring", "shell"])
+def test_dense_kinematics_is_body_state(body):
+    """_Contact.dense_kinematics (the peaks' dense samples) against _Contact.body_state, at
+    states of a run's contact phase."""
+    b = make_body(body)
+    cx = C._Contact(b, make_latch("parabolic", latch_radius=0.1))
+    nd = 0 if body == "massspring" else b.n_modes
+    rng = np.random.default_rng(5)
+    Y = np.vstack([rng.uniform(0.9, 1.0, (nd, 20)), rng.uniform(-1.0, 1.0, (nd, 20)),
+                   rng.uniform(0.0, 0.1, 20), rng.uniform(0.0, 1.0, 20), np.zeros((3, 20))])
+    f = cx.ms_forces(Y) if body == "massspring" else cx.shell_forces(Y)
+    vel, acc = cx.dense_kinematics(Y, f)
+    ref = np.array([cx.body_state(Y[:, j])[2:4] for j in range(20)])
+    # the same formulas, summed in another order: rounding
+    np.testing.assert_allclose(vel, ref[:, 0], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(acc, ref[:, 1], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("body,tol", [
+    # point mass: both grids 1e-4 apart, each low by <= h^2 |P''|/8 ~ 1e-9
+    ("massspring", 1e-8),
+    # shell: after unlatching the 201 free modes ring at frequencies up to ~4e5, which
+    # neither grid resolves (2e-5 relative measured on P, 4e-5 on the acceleration at
+    # R = 0.03): the shell's peaks are determined to ~1e-4
+    ("shell", 1e-4)])
+def test_peaks_match_the_maxima_of_fine_output_samples(body, tol):
+    """The dense peaks against the plain maxima of the output samples at dt = 1e-4 (the
+    rows written by the contact recorder and the free phase's stepping, another code path)."""
+    run = C.simulate(make_body(body), make_latch("parabolic", latch_radius=0.1), dt=1e-4,
+                     t_max=4.0)
+    up = run.T <= run.T_jump
+    v, a = run.velocity[up], run.acceleration[up]
+    assert run.metrics["peak_power"] == pytest.approx(np.max(v * a), rel=tol)
+    assert run.metrics["peak_kinetic_energy"] == pytest.approx(np.max(0.5 * v * v), rel=tol)
+    assert run.metrics["peak_acceleration"] == pytest.approx(np.max(a), rel=tol)

@@ -512,7 +512,9 @@ class LatchRun:
     metrics : dict
         The template model's metrics up to take-off: ``takeoff_time``,
         ``takeoff_velocity``, ``peak_power`` (max of V V'), ``peak_kinetic_energy`` (max of
-        V^2/2), ``peak_acceleration`` (max of V'), ``unlatch_time``.
+        V^2/2), ``peak_acceleration`` (max of V'), ``unlatch_time``; the peaks on samples
+        independent of ``dt`` (contact: every 1e-4 from the dense output; free phase: a
+        1e-4 grid propagated exactly; docs/latch.md section 5).
     ledger : dict of ndarray
         Cumulative ``motor_work``, ``friction_loss``, ``damping_loss`` and the
         ``latch_kinetic_energy``, ``body_energy`` (mechanical, up to a constant) at the
@@ -690,6 +692,23 @@ class _Contact:
             - p * self.gain * m
         return num / (Zi + p * q * self.gain)
 
+    def dense_kinematics(self, Y, f) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity, acceleration) of :meth:`body_state` at the states Y[:, j] with their
+        latch forces ``f``, vectorised (the dt-independent peaks; tests/test_latch_fit.py)."""
+        b, geo = self.b, self.geo
+        if self.ms:
+            X, V = Y[0], Y[1]
+            du = geo.slope(X) * V
+            u = geo.height(X) - self.y0
+            return du, b.hold * (1.0 - f) - b.c * du - u
+        nd = self.nd
+        g, v, X, V = Y[:nd], Y[nd:2 * nd], Y[2 * nd], Y[2 * nd + 1]
+        p = geo.slope(X)
+        fdot = -(p * V + b.hold * (b.w @ v)) / (b.hold * b.tail_compliance)
+        vel = b.F0 * (b.vw @ v) + b.F0 * b.tail_vw * fdot
+        R = 0.5 / b.beta - b.F0 * (0.5 * f + b.cn @ (g - f))
+        return vel, 2.0 * R - 1.0 / b.beta + b.F0 * f - b.c * vel
+
     def _shell_rhs(self, y):
         """The shell's right-hand side, in Python: the same operations in the same order
         as the generic branch of :meth:`rhs` before issue 20 (the reference of the compiled
@@ -837,6 +856,9 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
         rows.insert(0, (0.0, 1.0) + rows[0][2:])
         led_rows.insert(0, led_rows[0])
     fine: list[tuple[float, float]] = [(0.0, 1.0)] if len(rows) > 1 else []
+    # peak power, kinetic energy, acceleration on the dense samples (independent of dt)
+    peaks = [-math.inf] * 3
+    free_start: dict = {}
     stuck, reason = stuck_at_start(latch)
     status, msg = ("stuck", reason) if stuck else ("undecided", "")
     unlatch_time, unlatch_reason, T_jump = math.nan, "", math.nan
@@ -883,9 +905,11 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
             # replayed force use these (docs/latch.md, "How the fit samples the force")
             nf = min(int(math.ceil((t_end - t) / _REPLAY_STEP)), MAX_STEPS)
             tf = np.linspace(t, t_end, nf + 1)
-            Yf = sol.sol(tf[:-1])
-            ff = (cx.ms_forces(Yf) if cx.ms else cx.shell_forces(Yf)).tolist()
-            fine.extend(zip(tf[:-1].tolist(), ff))
+            Yf = sol.sol(tf)
+            ff = cx.ms_forces(Yf) if cx.ms else cx.shell_forces(Yf)
+            fine.extend(zip(tf[:-1].tolist(), ff[:-1].tolist()))
+            # the peaks on the same samples, the segment's end (an event's state) included
+            _update_peaks(peaks, *cx.dense_kinematics(Yf, ff))
         y = np.array(hit[2] if hit else sol.y[:, -1], dtype=float)
         t = t_end
         if hit is None:
@@ -934,7 +958,7 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
     if status == "undecided" and last is not None and t < t_max:
         fine.append((t, float(cx.force(last)[0])))
         status, msg, T_jump = _free_phase(body, latch, cx, last, t, unlatch_reason, dt, t_max,
-                                          free_modes, rows, led_rows, KL, fine)
+                                          free_modes, rows, led_rows, KL, fine, free_start)
         if status == "jumped":
             msg = f"lift-off at T = {T_jump:.10g}, {T_jump - unlatch_time:.6g} after " \
                   f"unlatching ({unlatch_reason}) at {unlatch_time:.6g}"
@@ -947,12 +971,18 @@ def simulate(body: ModalBody, latch: Latch, *, dt: float = DEFAULT_DT,
     upto = T <= (T_jump if jumped else T[-1])
     vto = float(vel[-1]) if jumped else math.nan
     eff = 100.0 * 0.5 * vto**2 / body.stored_energy if jumped else 0.0
+    if free_start:
+        _free_peaks(peaks, free_start, T_jump if jumped else float(T[-1]))
+    if not all(math.isfinite(x) for x in peaks):
+        # no dense sample (stuck or released at T = 0): the output samples
+        peaks = [-math.inf] * 3
+        _update_peaks(peaks, vel[upto], acc[upto])
     metrics = {
         "takeoff_time": T_jump if jumped else math.nan,
         "takeoff_velocity": vto,
-        "peak_power": float(np.max(vel[upto] * acc[upto])),
-        "peak_kinetic_energy": float(np.max(0.5 * vel[upto] ** 2)),
-        "peak_acceleration": float(np.max(acc[upto])),
+        "peak_power": peaks[0],
+        "peak_kinetic_energy": peaks[1],
+        "peak_acceleration": peaks[2],
         "unlatch_time": unlatch_time,
     }
     ledger = {"motor_work": lr[:, 0], "friction_loss": lr[:, 1], "damping_loss": lr[:, 2],
@@ -1003,9 +1033,57 @@ def _compiled_contact(cx, t, t_max, y, names):
         sol=dense)
 
 
+#: spacing of the dense samples of the peaks in the free phase, and their largest count
+#: (a longer free phase is sampled more coarsely, still independently of dt)
+_PEAK_STEP, _PEAK_MAX_SAMPLES, _PEAK_CHUNK = 1e-4, 20_000, 100
+
+
+def _update_peaks(peaks, vel, acc):
+    """peaks[:] = max(peaks, (max vel acc, max vel^2/2, max acc)) over the samples."""
+    vel, acc = np.asarray(vel, dtype=float), np.asarray(acc, dtype=float)
+    if vel.size:
+        peaks[0] = max(peaks[0], float(np.max(vel * acc)))
+        peaks[1] = max(peaks[1], float(np.max(0.5 * vel * vel)))
+        peaks[2] = max(peaks[2], float(np.max(acc)))
+
+
+def _free_peaks(peaks, start, end):
+    """The peaks of the free phase (f = 0) from its first state, propagated exactly to a
+    uniform grid of step <= _PEAK_STEP (at most _PEAK_MAX_SAMPLES steps) up to ``end``:
+    blocks of >= _PEAK_CHUNK steps, each block from the previous block's last state (one
+    free_response per run; the restarts cost rounding only)."""
+    fb, g, v, t0 = start["fb"], start["g"], start["v"], start["t"]
+    if not end > t0:
+        return
+    n = min(int(math.ceil((end - t0) / _PEAK_STEP)), _PEAK_MAX_SAMPLES)
+    h = (end - t0) / n
+    m = min(n, max(_PEAK_CHUNK, _PEAK_MAX_SAMPLES // fb.k.size))  # ~2e4 numbers a block
+    K, S = np.broadcast_arrays(fb.k[:, None], h * np.arange(1, m + 1)[None, :])
+    p0, dp0, p1, dp1 = free_response(np.ascontiguousarray(K), fb.c, np.ascontiguousarray(S))
+
+    def kinematics(G, Vm):
+        if fb.name == "massspring":
+            return (-fb.hold * (fb.w @ Vm),
+                    -fb.hold * (fb.w @ (-fb.k[:, None] * G - fb.c * Vm)))
+        vel = fb.F0 * (fb.vw @ Vm)
+        L = 0.5 / fb.beta - fb.F0 * (fb.cn @ G)
+        return vel, 2.0 * L - 1.0 / fb.beta - fb.c * vel
+
+    _update_peaks(peaks, *kinematics(g[:, None], v[:, None]))
+    done = 0
+    while done < n:
+        b = min(m, n - done)
+        G = g[:, None] * p0[:, :b] + v[:, None] * p1[:, :b]
+        Vm = g[:, None] * dp0[:, :b] + v[:, None] * dp1[:, :b]
+        _update_peaks(peaks, *kinematics(G, Vm))
+        g, v = G[:, -1].copy(), Vm[:, -1].copy()
+        done += b
+
+
 def _free_phase(body, latch, cx, y, t, why, dt, t_max, free_modes, rows, led_rows, KL,
-                fine):
-    """f = 0 after unlatching: exact modal propagation, lift-off polished with brentq."""
+                fine, start=None):
+    """f = 0 after unlatching: exact modal propagation, lift-off polished with brentq
+    (``start``, a dict, receives the free body and its first state for the peaks)."""
     geo = latch.geometry
     f_u, _ = cx.force(y)
     if why == "separation":
@@ -1040,6 +1118,8 @@ def _free_phase(body, latch, cx, y, t, why, dt, t_max, free_modes, rows, led_row
         g_hi, v_hi = modal_amplitudes(tabulated(ts, fs), n_hi, body.c, np.array([ts[-1]]))
         g = np.concatenate([g, g_hi[:, 0]])
         v = np.concatenate([v, v_hi[:, 0]])
+    if start is not None:
+        start.update(fb=fb, g=np.array(g, dtype=float), v=np.array(v, dtype=float), t=t)
     W = [y[-3], y[-2]]
     D = y[-1]
 
