@@ -411,3 +411,37 @@ def test_device_latch_mechanism_groups():
     assert lt2.geometry.width == pytest.approx(5e-4 / h, rel=1e-12)  # rounding only
     assert lt2.geometry.start == pytest.approx(1e-4 / h, rel=1e-12)
     assert lt2.motor.kind == "speed"
+
+
+def test_replay_of_a_force_that_drops_at_the_edge_is_answered_not_searched(capsys):
+    """Fuzz finding (issue 17): with friction 1 the produced force still carries ~0.3 F0 when
+    the latch leaves its edge, so the replayed table drops to 0 within 1e-12; its variation
+    J ~ 6e10 makes the truncation bound of R at 201 modes ~1e5 |F0| and the Lipschitz step
+    ~1e-11: the lift-off search ran for many minutes to certify nothing.  It is now refused
+    up front (jump_protocol's max_tail_rel) and reported as undetermined, with the reason."""
+    import json
+
+    from lamsa.cli import main
+
+    assert main(["latch", "--friction", "1", "--contact-start", "0.01", "--modes", "1",
+                 "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    rep = rec["prescribed_comparison"]["replayed_force"]
+    assert rep["status"] == "undetermined" and "truncation bound" in rep["message"]
+    assert rep["jumped"] is False and rep["takeoff_time"] is None
+    # the fitted releases are smooth: searched and certified as before
+    assert rec["prescribed_comparison"]["best_fit"]["status"] == "certified"
+
+
+def test_max_tail_rel_refuses_only_what_it_cannot_resolve():
+    # a table whose force drops within 1e-12: J ~ 2e12, nothing searched (0 evaluations)
+    ts = np.array([0.0, 0.2, 0.2 + 1e-12])
+    fs = np.array([1.0, 0.5, 0.0])
+    r = jump_protocol(1.0, 0.2, 0.1, REL.tabulated(ts, fs), -1, 201, max_tail_rel=1e-2)
+    assert r.status == 2 and r.n_evaluations == 0 and not r.jumped
+    assert r.truncation_bound > 1e-2 * abs(r.latch_force)
+    # the same ramp spread over 1e-2 (J = 100) is searched, and equals the unbounded call
+    ts2 = np.array([0.0, 0.2, 0.21])
+    a = jump_protocol(1.0, 0.2, 0.1, REL.tabulated(ts2, fs), -1, 201, max_tail_rel=1e-2)
+    b = jump_protocol(1.0, 0.2, 0.1, REL.tabulated(ts2, fs), -1, 201)
+    assert a.jumped and a.t_jump == b.t_jump and a.n_evaluations == b.n_evaluations > 0

@@ -170,3 +170,29 @@ def test_protocol_shape_matches_method_of_lines(name):
     # latched at T = 0: the static shape SI eq:Z0 (series tail ~ 1/N^3 of the point load)
     z0 = shape_protocol(X, [0.0], 1.0, 0.1, 0.1, p, modes=401)[0]
     np.testing.assert_allclose(z0, static_shape(X, 1.0), rtol=0, atol=1e-8)
+
+
+def test_piece_states_cache_gives_the_uncached_numbers():
+    """The states at the pieces' starts are kept per table (lamsa.core.oscillator._STATES):
+    a warm call returns exactly what a cold one computes, for both loops."""
+    from lamsa.core import oscillator as O
+
+    rng = np.random.default_rng(3)
+    ts = np.cumsum(rng.uniform(1e-3, 1e-2, 300))
+    ts[0] = 0.0
+    fs = np.clip(1.0 - ts / ts[-1] + 0.01 * rng.standard_normal(ts.size), 0.0, 1.0)
+    fs[0] = 1.0
+    prot = R.tabulated(ts, fs)
+    k = (np.arange(1, 41) * np.pi) ** 4
+    T = np.linspace(0.0, ts[-1] * 1.2, 57)
+    for compiled in (True, False):
+        O.COMPILED_PIECES = compiled
+        try:
+            O._STATES.clear()
+            cold = protocol_response(prot, k, 0.3, T)
+            warm = protocol_response(prot, k, 0.3, T)
+        finally:
+            O.COMPILED_PIECES = True
+        for a, b in zip(cold, warm):
+            np.testing.assert_array_equal(a, b)  # the same arrays: bit for bit
+    assert all(not a.flags.writeable for pair in O._STATES.values() for a in pair)

@@ -207,11 +207,21 @@ REPLAY_MODES = 201
 PRESCRIBED_MODES_CAP = 2001
 
 
-def prescribed_jump(body, protocol, modes="converged") -> dict:
+# A shell comparison whose truncation bound of R exceeds this share of |F0| is not searched
+# (jump_protocol's max_tail_rel): reported with status "undetermined" and why.  At the
+# threshold (J = 1e-2 * 2 pi^3 N^2) the Lipschitz step is ~5e-6 at N = 201: a few seconds;
+# a linear ramp of tau = 1e-4 on 401 modes (tests/test_latch.py) is at 2e-3.
+PRESCRIBED_MAX_TAIL = 1e-2
+
+
+def prescribed_jump(body, protocol, modes="converged", horizon: float | None = None) -> dict:
     """Jump of ``body`` under a prescribed release (the paper's view): SI eq:massspring_Z1 +
     eq:masspring_cond via :func:`lamsa.core.massspring.jump`, or SI eq:R via
     :func:`lamsa.core.shell.protocols.jump_protocol`.  Returns takeoff_time,
-    takeoff_velocity, efficiency (percent), jumped."""
+    takeoff_velocity, efficiency (percent), jumped; for the shell also ``status`` and
+    ``message`` (followed up to ``horizon``: no lift-off by then is "no jump found", not a
+    proof, where it could not be certified; a truncation bound over PRESCRIBED_MAX_TAIL |F0|
+    is "undetermined", not searched)."""
     if body.name == "massspring":
         from .core.massspring import MassSpringParams, jump
 
@@ -231,10 +241,13 @@ def prescribed_jump(body, protocol, modes="converged") -> dict:
         # capped, the result carries its truncation bound (docs/latch.md)
         modes = min(modes_for_tolerance_protocol(protocol, p["damping"], 1e-8),
                     PRESCRIBED_MODES_CAP)
-    r = jump_protocol(p["beta"], protocol.tau, p["damping"], protocol, -1, modes)
+    r = jump_protocol(p["beta"], protocol.tau, p["damping"], protocol, -1, modes,
+                      t_max=horizon, max_tail_rel=PRESCRIBED_MAX_TAIL)
     return {"jumped": bool(r.jumped), "takeoff_time": r.t_jump if r.jumped else math.nan,
             "takeoff_velocity": r.takeoff_velocity if r.jumped else math.nan,
-            "efficiency": r.efficiency_percent if r.jumped else 0.0}
+            "efficiency": r.efficiency_percent if r.jumped else 0.0,
+            "status": {0: "certified", 1: "uncertified"}.get(r.status, "undetermined"),
+            "message": r.message}
 
 
 def _rod_prescribed_jump(body, protocol, horizon: float | None = None) -> dict:
@@ -324,8 +337,12 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
         expo = _rod_prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]),
                                     hz)
     else:
-        fitted = prescribed_jump(body, get_protocol(fit.best, fit.best_tau))
-        expo = prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]))
+        # followed as long as the coupled run could be, plus 5 (without damping a "no jump"
+        # has no certificate: the search would scan to T = 2e6)
+        hz = t_max + 5.0
+        fitted = prescribed_jump(body, get_protocol(fit.best, fit.best_tau), horizon=hz)
+        expo = prescribed_jump(body, get_protocol("exponential", fit.tau["exponential"]),
+                               horizon=hz)
     replay = None
     # the replay checks the coupling on a jump; without one (undecided, never, recontact)
     # the table's lift-off search would scan the whole horizon, piece by piece and mode by
@@ -343,7 +360,7 @@ def run_latch(body, latch: Latch, *, dt: float = _core.DEFAULT_DT, t_max: float 
             ts, fs = _replay_table(run.fine_force[0], run.fine_force[1])
         else:
             ts, fs = run.force_protocol_samples()
-        replay = prescribed_jump(body, tabulated(ts, fs), REPLAY_MODES)
+        replay = prescribed_jump(body, tabulated(ts, fs), REPLAY_MODES, horizon=t_max + 5.0)
     return LatchResult(run, body, latch, fit, fitted, expo, replay)
 
 

@@ -31,6 +31,7 @@ k = (pi/(2 tau))^2) need no special case.
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -166,6 +167,51 @@ def _piecewise_linear(ts, fs, k, c, T):
     fs = np.asarray(fs, dtype=float)
     slopes = np.append(np.diff(fs) / np.diff(ts), 0.0)
     npiece = ts.size
+    ys, vs = _piece_states(ts, fs, slopes, k, c)
+    idx = np.clip(np.searchsorted(ts, T, side="right") - 1, 0, npiece - 1)  # T.shape
+    s = T - ts[idx]
+    # broadcast: piece quantities have shape T.shape + k.shape; move k axes first
+    ysel = np.moveaxis(ys[idx], range(T.ndim), range(k.ndim, k.ndim + T.ndim))
+    vsel = np.moveaxis(vs[idx], range(T.ndim), range(k.ndim, k.ndim + T.ndim))
+    kb, cb = _expand(k, T), _expand(c, T)
+    return _propagate_linear(ysel, vsel, fs[idx], slopes[idx], kb, cb, s)
+
+
+# The states at the pieces' starts depend on the table and the modes, not on T: a search
+# for lift-off evaluates R at thousands of single T on one table (the latch's replayed
+# force: ~750 pieces x 201 modes, 2 ms a table, was >99 % of `lamsa latch --friction 1`'s
+# minutes), so the last few tables' states are kept.  Keyed on the exact bytes of the
+# inputs (no identity tricks: equal tables give equal states), bounded in bytes.
+_STATES: dict = {}
+_STATES_MAX_BYTES = 64 * 2**20
+_STATES_LOCK = threading.Lock()
+
+
+def _piece_states(ts, fs, slopes, k, c):
+    """States (y, v) at the start of every piece of the table (ts, fs), shape
+    (len(ts),) + k.shape; cached (read-only arrays), see _STATES."""
+    kk = np.asarray(k, dtype=float)
+    cc = np.broadcast_to(np.asarray(c, dtype=float), kk.shape)
+    # the path is part of the key: the tests compare the compiled and the numpy loop
+    key = (COMPILED_PIECES, ts.tobytes(), fs.tobytes(), kk.tobytes(), cc.tobytes(), kk.shape)
+    hit = _STATES.get(key)
+    if hit is not None:
+        return hit
+    ys, vs = _piece_states_uncached(ts, fs, slopes, kk, cc)
+    ys.setflags(write=False)
+    vs.setflags(write=False)
+    size = ys.nbytes + vs.nbytes
+    if size <= _STATES_MAX_BYTES:
+        with _STATES_LOCK:  # the sweep and figure layers call this from threads
+            while _STATES and size + sum(a.nbytes + b.nbytes for a, b in _STATES.values()) \
+                    > _STATES_MAX_BYTES:
+                _STATES.pop(next(iter(_STATES)))  # oldest first (insertion order)
+            _STATES[key] = (ys, vs)
+    return ys, vs
+
+
+def _piece_states_uncached(ts, fs, slopes, k, c):
+    npiece = ts.size
     # state at the start of each piece (shape (npiece,) + k.shape)
     ys = np.empty((npiece,) + k.shape)
     vs = np.empty((npiece,) + k.shape)
@@ -197,13 +243,7 @@ def _piecewise_linear(ts, fs, k, c, T):
             dv = vs[i] - b
             ys[i + 1] = a + b * (h[j] - yp_shift) + dy * phi0[j] + dv * phi1[j]
             vs[i + 1] = b + dy * dphi0[j] + dv * dphi1[j]
-    idx = np.clip(np.searchsorted(ts, T, side="right") - 1, 0, npiece - 1)  # T.shape
-    s = T - ts[idx]
-    # broadcast: piece quantities have shape T.shape + k.shape; move k axes first
-    ysel = np.moveaxis(ys[idx], range(T.ndim), range(k.ndim, k.ndim + T.ndim))
-    vsel = np.moveaxis(vs[idx], range(T.ndim), range(k.ndim, k.ndim + T.ndim))
-    kb, cb = _expand(k, T), _expand(c, T)
-    return _propagate_linear(ysel, vsel, fs[idx], slopes[idx], kb, cb, s)
+    return ys, vs
 
 
 def _expand(x, T):

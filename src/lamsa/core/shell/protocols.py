@@ -408,7 +408,8 @@ def shape_protocol(X, T, beta: float, tau: float, H: float, protocol="exponentia
 
 
 def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sign: int = -1,
-                  modes="converged", *, rtol: float = 1e-8, t_max: float | None = None):
+                  modes="converged", *, rtol: float = 1e-8, t_max: float | None = None,
+                  max_tail_rel: float = math.inf):
     """Lift-off time, take-off velocity and efficiency for any release protocol.
 
     Beyond the paper (SI eq:R and "Efficiency of jumping" with any f): the first zero of
@@ -416,6 +417,11 @@ def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sig
     :meth:`ProtocolSeries.lipschitz`; "no jump" is certified by
     :meth:`ProtocolSeries.no_jump_after` (needs H > 0, or a small enough oscillation).
     The step (tau = 0) is delegated to :func:`lamsa.core.shell.jump.jump`.
+
+    ``max_tail_rel``: when the truncation bound of R exceeds ``max_tail_rel`` |F0| nothing
+    is searched (STATUS_UNDETERMINED at once): the Lipschitz bound grows with the same
+    variation J, so such a search takes ~J steps to certify nothing (a table whose force
+    drops within 1e-12 at the edge has J ~ 1e12: minutes; a fuzz finding of issue 17).
 
     Returns
     -------
@@ -431,6 +437,14 @@ def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sig
     series = _series(beta, tau, H, prot, sign, modes, rtol)
     policy = "converged" if modes in (None, "converged") else "fixed"
     eps = series.tail_bound()
+    p_args = (series.beta, prot.tau, series.H, series.sign, series.F0, series.E0)
+    if eps > max_tail_rel * abs(series.F0):
+        msg = (f"not searched: the truncation bound of R at {series.n_max} modes, "
+               f"{eps:.3g}, exceeds {max_tail_rel:g} |F0| (the release varies too fast, "
+               "e.g. a jump in f, for these modes)")
+        return JumpResult(*p_args, False, math.nan, math.nan, 0.0, 0.0, math.nan, math.nan,
+                          series.n_max, policy, eps, math.nan, False, STATUS_UNDETERMINED,
+                          msg, 0)
     ts = prot.tau
     period = 2.0 / math.pi
     t_release = prot.t_end if math.isfinite(prot.t_end) else ts * max(
@@ -456,7 +470,6 @@ def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sig
         search = first_zero(series.reaction_force, series.lipschitz, t0, t1, h0=h0, floor=eps)
         n_ev += search.n_evals
         lower = min(lower, search.lower_bound)
-    p_args = (series.beta, prot.tau, series.H, series.sign, series.F0, series.E0)
     if search.found:
         t = search.t_root
         V = float(series.com_velocity(np.array([t]))[0])
