@@ -208,31 +208,6 @@ def _skeleton(K, tau, attrs, lin) -> xr.Dataset:
     return ds
 
 
-class _Bar:
-    """A rich progress bar on stderr (rows done of rows, elapsed); the terminal only."""
-
-    def __init__(self, total: int, label: str):
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-        )
-
-        self._p = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                           TimeElapsedColumn(), console=Console(stderr=True), transient=True)
-        self._p.start()
-        self._task = self._p.add_task(label, total=total)
-
-    def advance(self):
-        self._p.advance(self._task)
-
-    def close(self):
-        self._p.stop()
-
-
 def verify_rows(g, report):
     """:func:`lamsa.store.verify` for a map store: each K row complete (done-mark, checksum
     and data agree), damaged or missing; appended to ``report`` (a StoreReport)."""
@@ -445,7 +420,10 @@ def nonlinear_map(curvature, tau, *, beta: float, H: float = 0.0,
         from concurrent.futures import ThreadPoolExecutor, as_completed
 
         threads = int(threads or os.cpu_count() or 1)
-        bar = _Bar(len(tasks), f"non-linear map, {tau.size} tau per K row") if progress else None
+        from lamsa.sweep import _Progress
+
+        bar = (_Progress(len(tasks), f"non-linear map, {tau.size} tau per K row") if progress
+               else None)
         try:
             with ThreadPoolExecutor(max_workers=max(1, threads),
                                     thread_name_prefix="lamsa-nlmap") as pool:

@@ -608,13 +608,21 @@ def _run_on_dask(client, func, tasks, bar, timeout):
 
 
 class _Progress:
-    """A rich progress bar on stderr (only used on a terminal): stdout carries results."""
+    """A rich progress bar on stderr (done of total, elapsed; only used on a terminal):
+    stdout carries results.  Also the non-linear map's (lamsa.nonlinear_map)."""
 
     def __init__(self, total: int, label: str):
         from rich.console import Console
-        from rich.progress import Progress
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+        )
 
-        self._p = Progress(transient=True, console=Console(stderr=True))
+        self._p = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                           TimeElapsedColumn(), console=Console(stderr=True), transient=True)
         self._p.start()
         self._task = self._p.add_task(label, total=total)
 
