@@ -178,3 +178,43 @@ def test_overdamped_first_mode_against_method_of_lines(beta, tau, H):
     assert r.jumped == mol.jumped
     if r.jumped:
         assert mol.t_jump == pytest.approx(r.t_jump, rel=1e-4)
+
+
+def _dense_margin(beta, tau, H, n_modes, t_jump):
+    """Smallest local minimum of R_N on [0, T_jump), by dense sampling (step 1e-5, then
+    each of the five lowest sampled minima re-sampled at step 1e-9 over +-2 steps): a method
+    separate from jump()'s Lipschitz search and Brent refinement."""
+    m = ModalSeries(ShellParameters(beta, tau, H), n_modes)
+    T = np.arange(0.0, t_jump, 1e-5)
+    R = m.reaction_force(T)
+    k = np.where((R[1:-1] < R[:-2]) & (R[1:-1] <= R[2:]))[0] + 1
+    best = math.inf
+    for j in k[np.argsort(R[k])[:5]]:
+        fine = np.linspace(T[j] - 2e-5, min(T[j] + 2e-5, t_jump), 40001)
+        best = min(best, float(m.reaction_force(fine).min()))
+    return best
+
+
+def test_jump_margin_is_the_smallest_dip_before_liftoff():
+    # the smallest dip lies 1.4e-4 before lift-off, inside the refinement window, which
+    # reached R(T_jump) ~ 0: the margin was reported as 4.6e-8 instead of 7.9e-5
+    beta, tau, H = 0.73, 0.4899, 0.0
+    r = jump(beta, tau, H)
+    assert r.jumped
+    ref = _dense_margin(beta, tau, H, r.n_modes, r.t_jump)
+    # the fine samples are 1e-9 apart: R'' ~ omega_1^2 R_0 ~ 1e2 puts the sampled minimum
+    # within ~1e-16 of the true one; 1e-9 of R_inf allows Brent's xatol (1e-12 in T) with a
+    # slope of R up to 1e3 at the minimiser's tolerance edge
+    assert r.margin == pytest.approx(ref, abs=1e-9 * ShellParameters(beta, tau, H).R_inf)
+
+
+@pytest.mark.parametrize("beta,tau,H", [(10.0, 0.01, 0.1), (2.0, 0.3, 0.01)])
+def test_jump_margin_never_below_the_smallest_dip(beta, tau, H):
+    # ripples of the high modes finer than the search's sampling step are local minima of
+    # R_N it does not resolve (the dense reference finds some on the release's descent), so
+    # the margin may lie above the smallest dip; it must never lie below it (as R(T_jump) ~ 0
+    # did); 1e-9 R_inf as above
+    r = jump(beta, tau, H)
+    assert r.jumped
+    ref = _dense_margin(beta, tau, H, r.n_modes, r.t_jump)
+    assert r.margin >= ref - 1e-9 * ShellParameters(beta, tau, H).R_inf

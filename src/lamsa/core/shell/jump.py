@@ -60,8 +60,9 @@ class JumpResult:
     efficiency_percent : float
         100 K_trans / E0 (0 if no jump) [%].
     margin : float
-        For a jump, the smallest local minimum of R before lift-off (nan if R falls
-        monotonically to zero); for no jump, the smallest R found (a proven lower bound
+        For a jump, the smallest local minimum of R before lift-off that the search's
+        sampling resolves (ripples of the high modes finer than its step are not minima
+        it sees; nan if R falls monotonically to zero); for no jump, the smallest R found (a proven lower bound
         is ``margin_lower_bound``).
     n_modes : int
         Highest mode index n used (n = 1..n_modes; even modes vanish by symmetry).
@@ -232,10 +233,21 @@ def _refine_min(series: ModalSeries, t: float, h: float, t_end: float = math.inf
 
     if math.isnan(t):
         return math.nan
+
+    def R(x):
+        return float(series.reaction_force(np.array([x]))[0])
+
     a, b = max(0.0, t - 2 * h), min(t + 2 * h, t_end)
-    _, fun = fminbound(lambda x: float(series.reaction_force(np.array([x]))[0]), a, b,
-                       xatol=1e-12)
-    return float(min(fun, series.reaction_force(np.array([t]))[0]))
+    x, fun = fminbound(R, a, b, xatol=1e-12)
+    # a window cut at the lift-off time t_end: a minimiser at its right end is R falling to
+    # the root, not a local minimum (R(t_end) ~ 0 would be reported as the margin); halve
+    # the window's right part towards the sampled minimum t until the minimiser is interior
+    # (fminbound locates x to about xatol + sqrt(eps)|x| = 1.5e-8 |x|: 'at the end' is
+    # within 1e-7 |b|)
+    while b == t_end and x >= b - 1e-7 * max(1.0, b) and b - t > 1e-6 * max(1.0, t):
+        b = t + 0.5 * (b - t)
+        x, fun = fminbound(R, a, b, xatol=1e-12)
+    return float(min(fun, R(t)))
 
 
 def _velocity(series: ModalSeries, t: float) -> float:
