@@ -109,3 +109,11 @@ def test_only_the_named_command_is_imported():
                        env=dict(os.environ, PYTHONPATH=SRC), timeout=120)
     mods = eval(r.stdout.strip().splitlines()[-1])  # a printed list of names
     assert set(mods) <= {"lamsa.cli._common", "lamsa.cli._limits", "lamsa.cli._massspring"}
+
+
+def test_simulate_tracks_refusal_imports_no_scipy(tmp_path):
+    # the parser takes its defaults from lamsa.tracks.TrackSimulation (numpy only): the free
+    # beam's roots used to import scipy.optimize (~0.5 s) before any argument was checked
+    rc, mods = modules_after("simulate-tracks", "--fps", "1e9", "-o", "x.csv", cwd=tmp_path)
+    assert rc == 2
+    assert not {"scipy", *HEAVY} & mods, sorted({"scipy", *HEAVY} & mods)

@@ -26,8 +26,12 @@ import functools
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
+# Brent's zero (lamsa.core._brent, checked against scipy.optimize.brentq in
+# tests/test_brent.py; the same roots bit for bit here): importing scipy.optimize costs ~0.5 s
+# of CPU, which every `lamsa simulate-tracks` paid while building its parser (issue 17:
+# validate before importing heavy layers)
+from ._brent import brentq
 from ._validate import check_int, check_nonnegative, check_positive, check_real
 
 __all__ = [
