@@ -88,3 +88,57 @@ def test_damped_boundary_unchanged_by_the_step_rule():
             else:
                 hi = mid
         assert res["tau_boundary"][i] == lo
+
+
+# ----------------------------- bounded bisection where the march resolves nothing (issue 17)
+class _Col:
+    def __init__(self, jumped, fallback, n=1):
+        self.jumped, self.fallback = np.full(n, jumped), np.full(n, fallback)
+
+
+def test_open_edge_bisection_is_bounded(monkeypatch):
+    """The fuzz finding `boundary --damping 1.787e-205 --beta 3017 --n-scan 4` (> 100 s, no
+    answer): near an undamped boundary at large beta every probe is open and jump() took
+    2-15 s per point.  With a fake march that leaves a wide band open, the bisection calls
+    jump() at most BISECT_JUMP_MAX times per edge and reports the bracket it reached."""
+    import lamsa.sweep as sw
+
+    edge, calls = 2000.0, []
+
+    def fake(tau, H, beta, sign=-1, modes="converged", *, rtol=None, _finish=True, **kw):
+        if len(beta) > 1 or not 100.0 < tau < 5000.0:  # the scan: decided
+            return _Col(tau < edge, False, len(beta))
+        if not _finish:
+            return _Col(False, True)  # open
+        calls.append(tau)  # the jump() fallback of solve_column
+        return _Col(tau < edge, True)
+
+    monkeypatch.setattr(sk, "solve_column", fake)
+    res = sw.boundary(np.array([3017.0, 3017.0]), 0.0, n_scan=4, tol=1e-4)
+    assert 2 <= len(calls) <= 2 * sw.BISECT_JUMP_MAX  # one edge per beta, within its budget
+    for lo, ivs in zip(res["tau_boundary"], res["intervals"]):
+        assert lo < edge and ivs == [[1e-3, lo]]  # the jumping end of the final bracket
+    w = res["edge_width"][0]
+    assert res["tolerance"] < w < 1.0  # not resolved to tol, and said so
+    assert lo * (1 + w) > edge
+
+
+def test_boundary_cost_covers_the_fuzz_findings():
+    """The modelled cost bounds what the three fuzz vectors of issue 17 measured (CPU s,
+    load 3-5): H ~ 0, beta 0.05, 0.05, 3017, 4 scan points: 14 s (before: no answer in
+    100 s); H = 24, beta 1e-6:1:3, 2 scan points (over-damped: jump() at every bisection
+    point, ~1.3 s each near the edge): 27 s; H = 31.3, beta 31.3, 1e5 modes: 31-52 s.
+    The first two stay under the default limit (600 s); the third is refused by it (its
+    edges, were there any, would be bisected with jump() at 1e5 modes, ~40 s a point)."""
+    from lamsa.core.shell.efficiency_cost import bisect_jump_cost, boundary_cost
+
+    def taus(lo, hi, n):
+        return [lo * (hi / lo) ** (k / (n - 1)) for k in range(n)]
+
+    v1 = boundary_cost(taus(1e-3, 3 * 24 * 3017 / math.pi**3, 4), 1.787e-205, 3, 1e-4)
+    v3 = boundary_cost(taus(1e-3, 3 * max(24 / math.pi**3, 0.3), 2),
+                       24.0, 3, 1e-4)
+    v2 = boundary_cost(taus(1e-3, 3 * 24 * 31.30359563781113 / math.pi**3, 120), 31.3, 1,
+                       1e-4, modes=100000)
+    assert 14 < v1 < 600 and 27 < v3 < 600 and v2 > 600
+    assert bisect_jump_cost(3e-3, 24.0) > 1.3  # measured at a grazing over-damped edge

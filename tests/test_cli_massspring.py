@@ -104,3 +104,13 @@ def test_closed_form_exponential_late_times_answer():
     p = _run_cli(["--beta", "2951.36", "--gamma", "0.94707", "--mu", "0", "--tau", "347.46",
                   "--method", "closed_form"])
     assert p.returncode == 0 and "Traceback" not in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("gamma", ["0.1", "1"])
+def test_slow_release_numerical_fuzz_finding_answers(gamma):
+    # fuzz finding (issue 17): 7.5-23 s with no bound before (DOP853 to T ~ 7e3); now the
+    # monotone-release bound answers at once (Z_inf < 0); 60 s: a generous subprocess limit
+    p = _run_cli(["--beta", "1e-6", "--gamma", gamma, "--tau", "1e3", "--method", "numerical",
+                  "--json"], timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["jumped"] is False

@@ -253,3 +253,62 @@ def test_tau_min_is_the_step_to_within_tau(name):
     p = MassSpringParams(10.0, 0.1, 0.1)
     r0, r = jump(p, R.step()), jump(p, R.get_protocol(name, MS_TAU_MIN))
     assert r.jumped and 0 < r.T_jump - r0.T_jump < 2 * MS_TAU_MIN
+
+
+# ------------------------------------ monotone releases, any Gamma (issue 17, fuzz finding)
+@pytest.mark.parametrize("name,tau", [("step", 0.0), ("exponential", 0.7), ("linear", 2.0),
+                                      ("cosine", 3.0)])
+@pytest.mark.parametrize("beta,gamma", [(2.0, 0.0), (2.0, 0.3), (10.0, 1.5), (0.5, 0.3)])
+def test_monotone_release_bound_against_solve_ivp(name, tau, beta, gamma):
+    from lamsa.core.massspring import monotone_release_bound, step_response_max
+
+    p = MassSpringParams(beta, gamma, 0.1)
+    prot = R.get_protocol(name, tau)
+    bound = monotone_release_bound(p)
+    zmax, _ = _radau_max_z1(beta, gamma, prot, tau + 30.0)
+    assert zmax <= bound + 1e-9  # Radau at rtol 1e-10: the bound holds to its error
+    if name == "step" and beta > 1:
+        # sharp for the step: the first overshoot Z_inf S_max at omega T = pi; the 2001
+        # samples per segment (spacing 0.015) see the peak within ~1e-4 (curvature ~ Z_inf)
+        assert zmax == pytest.approx(bound, abs=1e-3)
+    if gamma == 0:
+        assert step_response_max(0.0) == 2.0  # 1 - cos T
+
+
+def test_step_response_max_matches_the_closed_form_response():
+    from lamsa.core.massspring import step_response_max
+
+    T = np.linspace(0, 60, 600001)
+    for gamma in (0.0, 0.05, 0.7, 1.99, 2.0, 3.0):
+        if gamma < 2:
+            w = math.sqrt(1 - gamma**2 / 4)
+            S = 1 - np.exp(-gamma * T / 2) * (np.cos(w * T) + gamma / (2 * w) * np.sin(w * T))
+        else:
+            r1 = -gamma / 2 + math.sqrt(gamma**2 / 4 - 1)
+            r2 = -gamma / 2 - math.sqrt(gamma**2 / 4 - 1)
+            S = (1 - (r2 * np.exp(r1 * T) - r1 * np.exp(r2 * T)) / (r2 - r1) if r1 != r2
+                 else 1 - (1 + T) * np.exp(-T))
+        assert S.min() >= -1e-12  # S >= 0 (the by-parts bound needs it); round-off
+        # the grid (spacing 1e-4) meets the peak within ~1e-8 (S'' ~ 1 there)
+        assert S.max() == pytest.approx(step_response_max(gamma), abs=1e-7)
+
+
+@pytest.mark.parametrize("gamma", [0.1, 1.0, 1e-3])
+def test_heavy_shell_slow_release_numerical_answers_at_once(gamma):
+    # fuzz finding (issue 17): beta = 1e-6, tau = 1e3, --method numerical integrated DOP853 to
+    # T ~ 7e3 (7.5-23 s, 34 s CPU at load 4); Z_inf < 0 proves Z1 <= 0 for all T at once
+    r = jump(MassSpringParams(1e-6, gamma, 0.1), R.exponential(1e3), method="numerical")
+    assert r.status == "never" and math.isinf(r.T_certified)  # no scan
+    assert r.margin == pytest.approx(1 + 0.1 / 1e-6)
+
+
+def test_slow_release_tail_certificate_is_sharper():
+    # beta > 1 with an overshoot that could reach the target: the scan still runs, and its
+    # "never" certificate now uses S_max |Z_inf| |F(T) - F_c| for the forced part after T
+    # instead of |Z_inf| int_T^inf |F - F_c| (~ tau times larger): reached at T ~ 3.4 tau
+    # (ln(S_max |Z_inf| / margin) ~ ln(1.85 * 0.9 / 0.027)), ~9 tau before
+    p = MassSpringParams(10.0, 0.1, 0.1)
+    a = jump(p, R.exponential(100.0), method="numerical")
+    b = jump(p, R.exponential(100.0), method="exact")
+    assert a.status == b.status == "never"
+    assert a.T_certified < 5 * 100.0 and b.T_certified < 5 * 100.0

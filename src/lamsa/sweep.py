@@ -30,6 +30,7 @@ from typing import Callable, Iterable
 
 import numpy as np
 
+from lamsa.core.shell import efficiency_cost as _ec
 from lamsa.core.shell.jump import DEFAULT_RTOL
 from lamsa.store import (
     BLOCK_VARIABLES,
@@ -1008,6 +1009,14 @@ def sweep_nonlinear(K, tau, *, beta: float, H: float = 0.0, protocol: str = "exp
     )
 
 
+#: jump() calls on one edge of a column the march applies to (the march left the midpoint
+#: and both quarter points open: a graze within its truncation band, or an undamped release
+#: too slow for its budget), after which the bisection of that edge stops at its current
+#: bracket; nor is a call made beyond BISECT_JUMP_BUDGET_S modelled seconds per edge
+#: (lamsa.core.shell.efficiency_cost, which costs them)
+BISECT_JUMP_MAX = _ec.BISECT_JUMP_MAX
+
+
 def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = None,
              n_scan: int = 120, tol: float = 1e-4, modes="converged", sign: int = -1,
              rtol: float = DEFAULT_RTOL) -> dict:
@@ -1016,10 +1025,16 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
     Scans ``n_scan`` log-spaced tau in [tau_min, tau_max] (each scan point one column,
     all beta at once), then bisects every change of ``jumped`` to relative width
     ``tol``; a bisection point the compiled march cannot settle (a graze within its
-    truncation band) is replaced by the quarter points of the bracket before
-    :func:`lamsa.core.shell.jump.jump` is asked.  Intervals narrower than the scan
-    spacing can be missed (the spacing is reported).  Compare with SI eq:tauboundary,
-    tau = 24 beta/pi^3.
+    truncation band) is replaced by the quarter points of the bracket and, where all
+    three are open, the midpoint is asked of :func:`lamsa.core.shell.jump.jump`.  After
+    ``BISECT_JUMP_MAX`` jump() calls on one edge (or ``BISECT_JUMP_BUDGET_S`` modelled
+    seconds of them), its bisection stops at the current bracket
+    (``edge_width`` reports it): near an undamped
+    boundary at large beta (tau ~ 1e3) every point is open and jump() spends 10-15 s on
+    each (fuzz finding, issue 17: > 100 s with no answer).  Over-damped columns (the
+    march does not apply) bisect with jump() to ``tol``.  Intervals
+    narrower than the scan spacing can be missed (the spacing is reported).  Compare with
+    SI eq:tauboundary, tau = 24 beta/pi^3.
 
     Returns
     -------
@@ -1027,7 +1042,9 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
         ``beta``, ``tau_boundary`` (upper end of the highest jumping interval, NaN if
         none), ``intervals`` (per beta a list of [tau_lo, tau_hi]; tau_lo = tau_min when
         the shell jumps at tau_min), ``tau_asymptotic`` (24 beta/pi^3), ``tolerance``,
-        ``scan_ratio`` (ratio of successive scan points), ``damping``.
+        ``scan_ratio`` (ratio of successive scan points), ``damping``, ``edge_width``
+        (per beta the largest relative width hi/lo - 1 of its edges' final brackets, <=
+        ``tol`` unless the march could not resolve an edge further; None without edges).
     """
     from lamsa.core import limits
     from lamsa.core.shell.asymptotics import tau_boundary as tau_asym
@@ -1057,7 +1074,10 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
                          _finish=False)
         return None if c.fallback[0] else bool(c.jumped[0])
 
-    def bisect_step(lo, hi, b):
+    def bisect_step(lo, hi, b, opened):
+        """(tau, outcome) of the next point of the bracket, or None: the march resolves
+        no further within its budget (``opened``: the jump() calls of this edge and
+        their modelled seconds)."""
         for w in ((0.5, 0.25, 0.75) if kernel_only else ()):
             # (the midpoint as before, so a bracket the march settles bisects bit for bit)
             mid = math.sqrt(lo * hi) if w == 0.5 else lo ** (1.0 - w) * hi**w
@@ -1065,6 +1085,11 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
             if out is not None:
                 return mid, out
         mid = math.sqrt(lo * hi)
+        if kernel_only:
+            opened[0] += 1
+            opened[1] += _ec.bisect_jump_cost(mid, H, rtol, modes)
+            if opened[0] > BISECT_JUMP_MAX or opened[1] > _ec.BISECT_JUMP_BUDGET_S:
+                return None
         return mid, bool(jumped_at(mid, np.array([b]))[0])
 
     while True:
@@ -1073,7 +1098,7 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
         if not J[:, -1].any() or tau_max >= limits.TAU_MAX:
             break
         tau_max = min(4.0 * tau_max, limits.TAU_MAX)
-    intervals, top = [], []
+    intervals, top, widths = [], [], []
     for i, b in enumerate(beta):
         row = J[i]
         edges = []
@@ -1081,13 +1106,18 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
             if row[k] != row[k + 1]:
                 lo, hi = grid[k], grid[k + 1]
                 j_lo = row[k]
+                opened = [0, 0.0]
                 while hi - lo > tol * lo:
-                    mid, out = bisect_step(lo, hi, b)
+                    step = bisect_step(lo, hi, b, opened)
+                    if step is None:
+                        break
+                    mid, out = step
                     if out == j_lo:
                         lo = mid
                     else:
                         hi = mid
                 edges.append((lo, hi, bool(j_lo)))
+        widths.append(max(float(h / lo_ - 1.0) for lo_, h, _ in edges) if edges else None)
         ivs = []
         start = float(grid[0]) if row[0] else None
         for lo, hi, was_jumping in edges:
@@ -1108,6 +1138,7 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
         "tolerance": tol,
         "scan_ratio": float(grid[1] / grid[0]),
         "damping": float(H),
+        "edge_width": widths,
     }
 
 

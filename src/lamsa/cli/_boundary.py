@@ -108,11 +108,16 @@ def run(args) -> int:
     print(f"phase boundary at H = {res['damping']:g} (scan ratio {ratio:.4g}, "
           f"tolerance {res['tolerance']:g})")
     print(f"  {'beta':>10s} {'tau_boundary':>14s} {'24 beta/pi^3':>14s}  jumping intervals")
-    for b, tb, ta, ivs, why in zip(res["beta"], res["tau_boundary"], res["tau_asymptotic"],
-                                   res["intervals"], res["reason"]):
+    widths = res.get("edge_width") or [None] * len(res["beta"])
+    for b, tb, ta, ivs, why, w in zip(res["beta"], res["tau_boundary"], res["tau_asymptotic"],
+                                      res["intervals"], res["reason"], widths):
         tbs = "none" if why else f"{tb:.6g}"
         iv = ", ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in ivs) if ivs else "-"
         print(f"  {b:10.4g} {tbs:>14s} {ta:14.6g}  {iv}")
         if why:
             print(f"  {'':10s} ({why})")
+        if w is not None and w > res["tolerance"]:
+            print(f"  {'':10s} (an edge is resolved to a relative width of {w:.3g} only, not "
+                  f"--tol {res['tolerance']:g}: the certified march cannot settle the points "
+                  "near it and jump() reached its budget; docs/limits.md)")
     return 0

@@ -46,6 +46,8 @@ __all__ = [
     "numerical_response",
     "jump",
     "overdamped_bound",
+    "step_response_max",
+    "monotone_release_bound",
     "METHODS",
     "GRAZE_TOL",
 ]
@@ -367,6 +369,43 @@ def _release_in_unit_interval(protocol: ReleaseProtocol) -> bool:
     return False
 
 
+def _release_monotone(protocol: ReleaseProtocol) -> bool:
+    """Whether F/F0 is non-increasing in T >= 0 with values in [0, 1]: the step, exponential,
+    linear and cosine releases (SI eq:relaxation), a table whose samples are non-increasing
+    in [0, 1] (its piecewise-linear interpolant, held after the last sample, then is too)."""
+    if protocol.kind in ("step", "exponential", "linear", "cosine"):
+        return True
+    if protocol.kind == "tabulated" and protocol.samples is not None:
+        fs = np.asarray(protocol.samples[1], dtype=float)
+        return bool(np.all((fs >= 0.0) & (fs <= 1.0)) and np.all(np.diff(fs) <= 0.0))
+    return False
+
+
+def step_response_max(gamma: float) -> float:
+    """sup over x >= 0 of the unit step response S of z'' + Gamma z' + z = 1 from rest
+    (beyond the paper; docs/protocols.md section 3): 1 + exp(-pi Gamma / sqrt(4 - Gamma^2))
+    for 0 <= Gamma < 2 (the first overshoot; S'(x) = h(x) vanishes at omega x = k pi, where
+    S = 1 - (-1)^k exp(-k pi Gamma/(2 omega)), omega = sqrt(1 - Gamma^2/4)), 1 for Gamma >= 2
+    (S is monotone).  S >= 0 throughout (its minima are 1 - exp(-2 k pi Gamma/(2 omega)))."""
+    gamma = check_nonnegative("gamma", gamma)
+    if gamma >= 2.0:
+        return 1.0
+    return 1.0 + math.exp(-math.pi * gamma / math.sqrt(4.0 - gamma * gamma))
+
+
+def monotone_release_bound(params: MassSpringParams) -> float:
+    """sup over T of Z1(T) for any Gamma >= 0 and a release with F/F0 non-increasing in
+    [0, 1] (beyond the paper; derivation in docs/protocols.md section 3):
+    max(Z_inf S_max, 0), S_max = :func:`step_response_max` (Gamma).
+
+    With G = 1 - F/F0 (non-decreasing, in [0, 1]) and the step response S (in [0, S_max]),
+    Z1(T) = Z_inf int_0^T h(T - s) G(s) ds = Z_inf (S(T) G(0) + int_0^T S(T - s) dG(s)) by
+    parts, and the bracket lies in [0, S_max G(T)].  For Gamma >= 2 this is
+    :func:`overdamped_bound`; for beta <= 1 (Z_inf <= 0) it proves Z1 <= 0 at once.
+    """
+    return max(params.asymptote * step_response_max(params.gamma), 0.0)
+
+
 def overdamped_bound(params: MassSpringParams) -> float:
     """sup over T of Z1(T) for Gamma >= 2 and any release with 0 <= F/F0 <= 1 (beyond the
     paper; derivation in docs/protocols.md section 3): max(Z_inf, 0).
@@ -425,6 +464,21 @@ def jump(
             f"0 <= F/F0 <= 1, so Z1 <= max(Z_inf, 0) = {sup_z:.12g} < 1 + mu/beta = "
             f"{target:.12g} for all T (non-negative impulse response of integral 1)",
             method, params, protocol, math.inf, float(target - sup_z))
+    monotone_release = _release_monotone(protocol)
+    s_max = step_response_max(gamma)
+    if monotone_release:
+        # any Gamma: Z1 <= max(Z_inf S_max, 0) for all T (monotone_release_bound); decides at
+        # once every heavy shell (beta <= 1) and every release whose overshoot cannot reach
+        # the target (the scan to the energy certificate took ~ tau ln(tau/margin): 7-23 s of
+        # DOP853 at tau = 1e3, beta = 1e-6 with --method numerical; fuzz finding, issue 17)
+        sup_z = monotone_release_bound(params)
+        if sup_z < target:
+            return MassSpringJump(
+                False, math.nan, math.nan, "never",
+                f"never jumps: F/F0 is non-increasing in [0, 1], so Z1 <= max(Z_inf S_max, 0) "
+                f"= {sup_z:.12g} < 1 + mu/beta = {target:.12g} for all T (S_max = "
+                f"{s_max:.12g}, the largest step response at Gamma = {gamma:g})",
+                method, params, protocol, math.inf, float(target - sup_z))
     ev = _evaluator(params, protocol, method)
     A = abs(zinf)
     Fsup = protocol.sup_abs
@@ -506,6 +560,12 @@ def jump(
             rho = math.hypot(zb[0] - zc, vb[0])
             tail = protocol.tail_integral(b)
             upper = zc + rho + A * tail
+            if monotone_release:
+                # the forced part after b, by parts against the step response: at most
+                # S_max |Z_inf| |F(b) - F_c| (docs/protocols.md section 3), not the integral
+                # of |F - F_c| (a factor ~ tau / S_max sharper for a slow release)
+                fb = float(np.asarray(protocol.value(np.array([b])), dtype=float).ravel()[0])
+                upper = min(upper, zc + rho + s_max * A * abs(fb - Fc))
             if upper < target:
                 return result(
                     "never", msg=(

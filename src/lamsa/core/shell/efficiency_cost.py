@@ -10,7 +10,8 @@ import math
 
 from ..limits import SERIES_MODES_MAX
 
-__all__ = ["column_cost", "grid_cost", "boundary_cost", "series_modes", "COST_PER_CURVE_S"]
+__all__ = ["column_cost", "grid_cost", "boundary_cost", "bisect_jump_cost", "series_modes",
+           "COST_PER_CURVE_S"]
 
 # A cost model of one column solve, for the limits of `lamsa efficiency` (docs/limits.md):
 # CPU seconds measured on one core of the 2-core reference machine (docs/efficiency.md),
@@ -93,20 +94,52 @@ def grid_cost(taus, Hs, n_beta: int, rtol: float = _RTOL, method: str = "columns
 #: edges (changes of jump / no jump along tau) costed per beta by :func:`boundary_cost`:
 #: the boundary and one more (a jumping window below it); more are paid as they come
 BOUNDARY_EDGES_PER_BETA = 2
+#: probes of one bisection step where the march applies: the midpoint, then the two quarter
+#: points where it is open (lamsa.sweep.boundary)
+BISECT_PROBES = 3
+#: jump() calls per edge where the march leaves all three probes open (an undamped graze at
+#: large beta: 2-9 s each near tau ~ 2000, measured); lamsa.sweep.BISECT_JUMP_MAX is this
+BISECT_JUMP_MAX = 4
+#: modelled seconds of the jump() calls of one such edge: a call that would exceed them is
+#: not made, the edge's bracket stays as it is (lamsa.sweep.boundary) [s]
+BISECT_JUMP_BUDGET_S = 40.0
+#: jump() at a point of an over-damped edge (the bisection converges onto the graze of the
+#: edge, where jump() samples ~1000 full evaluations at ~0.33 us per mode: measured 1.3 s
+#: at 4000-5700 modes, H = 24, beta = 1e-6, tau ~ 3e-3, load ~3): fixed, per mode [s]
+COST_EDGE_JUMP_S, COST_EDGE_JUMP_PER_MODE_S = 0.05, 4e-4
+
+
+def bisect_jump_cost(tau: float, H: float, rtol: float = _RTOL, modes="converged") -> float:
+    """Modelled CPU seconds of one jump() call of the bisection (beyond the paper): the
+    reference path's point cost where the march applies (:func:`column_cost` with
+    ``method='jump'``), the over-damped edge cost otherwise."""
+    if H * H / 4.0 >= math.pi**4:
+        return COST_EDGE_JUMP_S + COST_EDGE_JUMP_PER_MODE_S * series_modes(tau, rtol, modes)
+    return column_cost(tau, H, 1, rtol, method="jump", modes=modes)
 
 
 def boundary_cost(taus, H: float, n_beta: int, tol: float, rtol: float = _RTOL,
                   modes="converged") -> float:
     """Modelled CPU seconds of ``lamsa.sweep.boundary``: the scan (one column of all betas
     per tau of ``taus``) and the bisection of ``BOUNDARY_EDGES_PER_BETA`` edges per beta
-    (single-beta columns at the scan's dearest tau, from the scan ratio down to relative
-    width ``tol``).  The re-scans of a shell that still jumps at the top of the scan are
-    not included.  Beyond the paper (docs/limits.md)."""
+    (from the scan ratio down to relative width ``tol``), each point at the scan's dearest
+    tau: where the march applies, ``BISECT_PROBES`` single-beta columns per step and
+    ``BISECT_JUMP_MAX`` jump() calls per edge (at most ``BISECT_JUMP_BUDGET_S`` in all);
+    over-damped, one jump() per step (:func:`bisect_jump_cost`).  The re-scans of a shell
+    that still jumps at the top of the scan are not included.  Beyond the paper
+    (docs/limits.md)."""
     taus = sorted(float(t) for t in taus)
     scan = sum(column_cost(t, H, n_beta, rtol, modes=modes) for t in taus)
     ratio = taus[-1] / taus[0] if len(taus) < 2 else taus[1] / taus[0]
     ratio = max(ratio, 1.0 + tol)
     steps = max(1, math.ceil(math.log2(math.log(ratio) / math.log1p(tol)))) \
         if ratio > 1.0 + tol else 0
-    dearest = max(column_cost(t, H, 1, rtol, modes=modes) for t in (taus[0], taus[-1]))
-    return scan + n_beta * BOUNDARY_EDGES_PER_BETA * steps * dearest
+    ends = (taus[0], taus[-1])
+    if H * H / 4.0 >= math.pi**4:
+        edge = steps * max(bisect_jump_cost(t, H, rtol, modes) for t in ends)
+    else:
+        dearest = max(column_cost(t, H, 1, rtol, modes=modes) for t in ends)
+        jumps = min(BISECT_JUMP_MAX * max(bisect_jump_cost(t, H, rtol, modes) for t in ends),
+                    BISECT_JUMP_BUDGET_S)
+        edge = steps * BISECT_PROBES * dearest + (jumps if steps else 0.0)
+    return scan + n_beta * BOUNDARY_EDGES_PER_BETA * edge
