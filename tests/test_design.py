@@ -311,3 +311,53 @@ def test_design_profile_threads_equal_serial_bit_for_bit():
     assert np.array_equal(a.x, b.x) and a.objective == b.objective
     assert a.n_evaluations == b.n_evaluations and np.array_equal(a.sensitivity, b.sensitivity,
                                                                    equal_nan=True)
+
+
+# ------------------------------------------------------ cost model (issue 17, fuzz finding)
+def test_design_evaluations_bound_the_count():
+    # the bound of lamsa.designer.design_evaluations against real runs (cached and
+    # infeasible points make them fewer)
+    from lamsa.designer import design_evaluations
+
+    for vary, maxiter, popsize in ((("radius",), 2, 2), (("radius", "release_time"), 3, 3)):
+        res = lamsa.design(Device(**PET), "jump_height", vary, model="linear",
+                           maxiter=maxiter, popsize=popsize)
+        assert 0 < res.n_evaluations <= design_evaluations(len(vary), maxiter, popsize)
+    # scipy's sobol population: popsize x n rounded up to a power of 2, at least 5
+    assert design_evaluations(2, 20, 8) == 1 + 21 * 16 + 120 + 1 + 4
+    assert design_evaluations(1, 0, 2) == 1 + 8 + 60 + 1 + 2
+
+
+def test_design_cost_bounds_the_measured_rod_runs():
+    # measured (CPU s, load ~5): the rod at N = 16 for the jump height, maxiter 1,
+    # popsize 2: 88 evaluations, 11.4 s; --maxiter 2 at N = 32: 95 s wall (fuzz finding)
+    from lamsa.designer import design_cost
+
+    dev = Device.from_toml(EXAMPLES / "pet_strip.toml")
+    small = design_cost(dev, model="nonlinear", maxiter=1, popsize=2, rod_segments=16)
+    assert small["model"] == "nonlinear" and small["seconds"] > 11.4
+    fuzz = design_cost(dev, model="nonlinear", maxiter=2)
+    assert 95 < fuzz["seconds"] and fuzz["evaluations"] == 1 + 3 * 16 + 120 + 1 + 4
+    # the default linear run (~13 s CPU for 871 evaluations of a 6-variable profile run,
+    # docs/design.md) stays far inside the default limit; 500 x 100 is refused
+    assert design_cost(dev)["seconds"] < 100
+    from lamsa.cli._limits import DESIGN_COST_MAX_S
+
+    assert design_cost(dev, maxiter=500, popsize=100)["seconds"] > DESIGN_COST_MAX_S
+
+
+def test_cli_design_refuses_a_costly_rod_run_before_any_solve(capsys, monkeypatch):
+    import lamsa.designer as dz
+    from lamsa.cli import main
+
+    def forbidden(*a, **k):
+        raise AssertionError("design() ran")
+
+    monkeypatch.setattr(dz, "design", forbidden)
+    rc = main(["design", str(EXAMPLES / "pet_strip.toml"), "--model", "nonlinear",
+               "--maxiter", "2", "--max-cost", "100"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--max-cost 100 s" in err and "estimated at up to" in err
+    assert "174 evaluations" in err and len(err.strip().splitlines()) == 1
+    assert main(["design", str(EXAMPLES / "pet_strip.toml"), "--max-cost", "0"]) == 2
+    assert "--max-cost: 0 is outside the allowed range" in capsys.readouterr().err

@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["DesignResult", "DeviceDesign", "Constraint", "optimise", "design_profile", "design",
-           "parse_constraint", "parse_bounds", "OBJECTIVES", "VARIABLES"]
+           "design_cost", "design_evaluations", "parse_constraint", "parse_bounds", "OBJECTIVES",
+           "VARIABLES"]
 
 OBJECTIVES = ("efficiency", "jump_height")
 #: most coefficients the designer varies per profile (each adds a dimension to the search)
@@ -877,6 +878,94 @@ def _choose_model(model: str, problem: "_Problem") -> tuple[str, str]:
     return "nonlinear", (f"the largest K = l/R within the bounds is {K:.3g}, where the linear "
                          f"theory's documented error is {err:.2g} % >= "
                          f"{AUTO_TOLERANCE_PERCENT:g} %")
+
+
+def design_evaluations(n_variables: int, maxiter: int, popsize: int) -> int:
+    """Most model evaluations of a design run of ``n_variables`` (beyond the paper;
+    docs/limits.md): the start, the global stage's (maxiter + 1) generations of
+    differential evolution (a population of popsize x n rounded up to a power of 2, at
+    least 5: scipy's init='sobol'), the Nelder-Mead polish (``maxfev`` 60 n), the re-solved
+    optimum and the 2 n sensitivity points.  Cached and infeasible points make it fewer."""
+    n = max(1, int(n_variables))
+    pop = 2 ** math.ceil(math.log2(max(5, int(popsize) * n)))
+    return 1 + (int(maxiter) + 1) * pop + 60 * n + 1 + 2 * n
+
+
+# a design evaluation of the linear model is modelled as one jump() of the reference path
+#: (lamsa.core.shell.efficiency_cost.column_cost, method='jump') at the search's rtol:
+#: 0.1 s fixed against 1.4-27 ms CPU measured per evaluation (docs/design.md), an upper bound
+def design_cost(device, objective: str = "jump_height", vary=("thickness", "radius"), *,
+                bounds=None, constraints=(), model: str = "auto",
+                n_coefficients: int = DEFAULT_COEFFICIENTS, maxiter: int = 20,
+                popsize: int = 8, n_grid: int = DESIGN_N_GRID,
+                rod_segments: int = DESIGN_ROD_SEGMENTS, figure: bool = False) -> dict:
+    """Modelled CPU seconds of :func:`design` with these arguments, before any solve
+    (beyond the paper; docs/limits.md): evaluations (:func:`design_evaluations`) x the
+    modelled cost of one evaluation at the dearest corner of the bounds (tau and H at
+    every corner of the physical variables' box; the thickness profile at its roughest,
+    sum |b_k| at the bounds).  The rod: ``lamsa.core.rod_cost.run_cost`` of each search
+    evaluation (no lift-off before t_max, the flight to its cap for the jump height) and
+    of the two final ones with the error estimate; the linear model: one reference jump()
+    each.  ``figure``: the design figure's 2 x ``RELEASE_CURVE_POINTS`` evaluations and two
+    R(T) runs on top.
+
+    Returns a dict: ``seconds``, ``evaluations``, ``model``, ``tau_range`` (the box's
+    smallest and largest tau), ``per_evaluation_s``.
+    """
+    import itertools
+
+    from lamsa.core import rod_cost
+    from lamsa.core.shell.efficiency_cost import column_cost
+
+    if isinstance(vary, str):
+        vary = tuple(v.strip() for v in vary.split(",") if v.strip())
+    cons = tuple(c if isinstance(c, Constraint) else parse_constraint(c) for c in constraints)
+    prob = _Problem(device, objective, tuple(vary), parse_bounds(bounds), cons, "linear",
+                    n_coefficients, n_grid, rod_segments)
+    chosen, _ = _choose_model(model, prob)
+    k = len(prob.phys)
+    taus, Hs = [], []
+    for corner in itertools.product(*[(prob.lo[i], prob.hi[i]) for i in range(k)]):
+        x = prob.x_start()
+        x[:k] = corner
+        try:
+            g = prob.groups(prob.values(x)[0])
+        except (ValueError, ArithmeticError):
+            continue
+        taus.append(g["tau"])
+        Hs.append(g["H"])
+    if not taus:
+        g = prob.groups(prob.values(prob.x_start())[0])
+        taus, Hs = [g["tau"]], [g["H"]]
+    # the roughest profile the box allows (rod_cost.profile_step_factor of sum |b_k|)
+    b_box = prob.bounds_si.get("thickness_profile")
+    if prob.nb and b_box:
+        rough = (max(abs(b_box[0]), abs(b_box[1])),) * prob.nb
+    else:
+        rough = tuple(prob.start_b)
+    curved = bool(prob.na or any(prob.start_a))
+    n_eval = design_evaluations(len(prob.names), maxiter, popsize)
+    if chosen == "nonlinear":
+        def one(tau, final):
+            return rod_cost.run_cost(rod_segments, tau, flight=objective == "jump_height",
+                                     error_estimate=final, thickness=rough,
+                                     curvature=(1.0,) if curved else ())
+        search = max(one(t, False) for t in taus)
+        final = max(one(t, True) for t in taus)
+        extra = 2 * max(rod_cost.run_cost(rod_segments, t, flight=False, thickness=rough)
+                        for t in taus) if figure else 0.0
+    else:
+        def one(tau, H, rtol):
+            return column_cost(tau, H, 1, rtol=rtol, method="jump")
+        search = max(one(t, H, SEARCH_RTOL) for t, H in zip(taus, Hs))
+        final = max(one(t, H, 1e-6) for t, H in zip(taus, Hs)) * 3  # the resolution check
+        extra = 0.0
+    total = (n_eval - 2) * search + 2 * final + extra
+    if figure:
+        total += 2 * RELEASE_CURVE_POINTS * search
+    return {"seconds": float(total), "evaluations": int(n_eval), "model": chosen,
+            "tau_range": (float(min(taus)), float(max(taus))),
+            "per_evaluation_s": float(search)}
 
 
 def design(device, objective: str = "jump_height", vary=("thickness", "radius"), *,

@@ -6,7 +6,8 @@ from __future__ import annotations
 import os
 import sys
 
-from ._common import UserError, add_output, print_json
+from . import _limits as L
+from ._common import UserError, add_output, print_json, real
 
 OBJECTIVES = ("jump_height", "efficiency")
 VARIABLES = ("thickness", "radius", "length", "release_time", "thickness_profile",
@@ -58,6 +59,12 @@ def register(sub) -> None:
                help="the design figure: both strips to scale, R(T), objective vs release time")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+    p.add_argument("--max-cost", type=real(1.0, L.DESIGN_COST_CEILING_S),
+                   default=L.DESIGN_COST_MAX_S, metavar="SECONDS",
+                   help="modelled CPU seconds the design may take, a worst case (every "
+                        f"evaluation at the dearest corner of the bounds; default "
+                        f"{L.DESIGN_COST_MAX_S:g}): a larger run is refused before any "
+                        "solve (docs/limits.md)")
     p.set_defaults(func=run)
 
 
@@ -96,7 +103,7 @@ def _validate(args) -> dict:
 
 def run(args) -> int:
     opts = _validate(args)
-    from lamsa.designer import design, parse_bounds, parse_constraint
+    from lamsa.designer import design, design_cost, parse_bounds, parse_constraint
     from lamsa.device import Device, DeviceError
 
     try:
@@ -105,22 +112,36 @@ def run(args) -> int:
             bounds.update(parse_bounds(text))
         constraints = [parse_constraint(c) for c in args.constraint]
         device = Device.from_toml(args.device)
-    except (DeviceError, ValueError) as exc:
+        cost = design_cost(device, args.objective, opts["vary"], bounds=bounds,
+                           constraints=constraints, model=args.model,
+                           n_coefficients=opts["coefficients"], maxiter=opts["maxiter"],
+                           popsize=opts["popsize"], rod_segments=opts["rod_segments"],
+                           figure=args.plot is not None)
+    except (DeviceError, ValueError, TypeError) as exc:
         raise UserError(str(exc)) from None
+    check_cost(cost, args.max_cost)
     show = not args.quiet and sys.stderr.isatty()
     bar = None
+    total = cost["evaluations"]
     if show:
         from rich.console import Console
-        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+        from rich.progress import (
+            BarColumn,
+            Progress,
+            SpinnerColumn,
+            TextColumn,
+            TimeElapsedColumn,
+        )
 
-        bar = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                       console=Console(stderr=True), transient=True)
+        bar = Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(),
+                       TimeElapsedColumn(), console=Console(stderr=True), transient=True)
         bar.start()
-        task = bar.add_task("design: 0 evaluations")
+        task = bar.add_task(f"design: 0 of at most {total} evaluations", total=total)
 
     def progress(n):
         if bar is not None:
-            bar.update(task, description=f"design: {n} evaluations")
+            bar.update(task, completed=min(n, total),
+                       description=f"design: {n} of at most {total} evaluations")
 
     try:
         res = design(device, args.objective, opts["vary"], bounds=bounds,
@@ -148,6 +169,22 @@ def run(args) -> int:
         return 0
     print_table(res)
     return 0
+
+
+def check_cost(cost: dict, limit: float) -> None:
+    """Refuse a design whose modelled cost (lamsa.designer.design_cost) exceeds ``limit``."""
+    if cost["seconds"] > limit:
+        lo, hi = cost["tau_range"]
+        rod = cost["model"] == "nonlinear"
+        hints = ("a smaller --maxiter or --popsize, fewer varied variables or coefficients"
+                 + (", fewer --rod-segments, the efficiency objective (no flight) or "
+                    "--model linear" if rod else ""))
+        raise UserError(
+            f"--maxiter x --popsize x --vary{' x --rod-segments' if rod else ''}: the design "
+            f"is estimated at up to {cost['seconds']:.3g} s of computing ({cost['evaluations']} "
+            f"evaluations at up to {cost['per_evaluation_s']:.3g} s each, {cost['model']} "
+            f"model, tau in [{lo:.3g}, {hi:.3g}]), over the limit --max-cost {limit:g} s "
+            f"(docs/limits.md); use {hints}, or raise --max-cost")
 
 
 def _fmt(v, digits: int = 4) -> str:

@@ -67,6 +67,15 @@ EFFICIENCY_COST_MAX_S = 60.0
 BOUNDARY_COST_MAX_S = 600.0
 #: the most `--max-cost` may ask for: a day
 EFFICIENCY_COST_CEILING_S = 86_400.0
+#: modelled CPU seconds of a `design` run (lamsa.designer.design_cost: evaluations x one
+#: evaluation at the dearest corner of the bounds; the rod's from lamsa.core.rod_cost), an
+#: hour: the default linear run (PET strip, 462 evaluations) is modelled at 47 s; a rod run
+#: for the jump height (the flight to its cap) at ~10 s an evaluation (N = 32), so the
+#: default rod run (462 evaluations, 4 800 s modelled) is refused, `--maxiter 2` (95 s
+#: measured, no bound before: fuzz finding) is 1 830 s and runs
+DESIGN_COST_MAX_S = 3_600.0
+#: the most `design --max-cost` may ask for: a week (a rod design of 500 generations)
+DESIGN_COST_CEILING_S = 604_800.0
 #: jump() solves per efficiency curve: 1e6 solves at ~1 ms is a quarter of an hour per curve
 EVALUATIONS_MAX = 1_000_000
 #: log-spaced tau scan points of `boundary`: one column solve each, for every beta
