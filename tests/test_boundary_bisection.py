@@ -142,3 +142,28 @@ def test_boundary_cost_covers_the_fuzz_findings():
                        1e-4, modes=100000)
     assert 14 < v1 < 600 and 27 < v3 < 600 and v2 > 600
     assert bisect_jump_cost(3e-3, 24.0) > 1.3  # measured at a grazing over-damped edge
+
+
+def test_open_scan_points_are_not_handed_to_jump(monkeypatch):
+    """`boundary --damping 0 --beta 3017 --n-scan 40` (> 150 s wall at load 4: 12 scan
+    points open to the march near tau ~ 2000, each handed to jump() at 2-15 s): inside the
+    scan an open point is skipped, the edge bracketed by the decided points around it; only
+    the two ends of the scan are decided by jump() (then the bisection's budget)."""
+    import lamsa.sweep as sw
+
+    edge, calls = 2000.0, []
+
+    def fake(tau, H, beta, sign=-1, modes="converged", *, rtol=None, _finish=True, **kw):
+        n = len(beta)
+        if not 100.0 < tau < 5000.0:
+            return _Col(tau < edge, False, n)
+        if not _finish:
+            return _Col(False, True, n)  # open
+        calls.append(tau)
+        return _Col(tau < edge, True, n)
+
+    monkeypatch.setattr(sk, "solve_column", fake)
+    res = sw.boundary(np.array([3017.0]), 0.0, n_scan=40, tol=1e-4)
+    assert 1 <= len(calls) <= sw.BISECT_JUMP_MAX  # the bisection's only: the ends decide
+    lo, w = res["tau_boundary"][0], res["edge_width"][0]
+    assert lo < edge < lo * (1 + w) and not res["undetermined"][0]

@@ -1044,7 +1044,8 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
         the shell jumps at tau_min), ``tau_asymptotic`` (24 beta/pi^3), ``tolerance``,
         ``scan_ratio`` (ratio of successive scan points), ``damping``, ``edge_width``
         (per beta the largest relative width hi/lo - 1 of its edges' final brackets, <=
-        ``tol`` unless the march could not resolve an edge further; None without edges).
+        ``tol`` unless the march could not resolve an edge further, and the open ends of
+        the scan; None without edges), ``undetermined`` (per beta: no scan point decided).
     """
     from lamsa.core import limits
     from lamsa.core.shell.asymptotics import tau_boundary as tau_asym
@@ -1092,20 +1093,41 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
                 return None
         return mid, bool(jumped_at(mid, np.array([b]))[0])
 
+    def scan_at(tau, end):
+        """(jumped, decided) of every beta at tau: where the march applies, the points it
+        leaves open inside the scan are not handed to jump() (near an undamped boundary at
+        large beta each took 2-15 s: `boundary --damping 0 --beta 3017 --n-scan 40` ran
+        > 150 s); the edges are then bracketed by the decided points around them (bisected
+        as above).  The two ends of the scan (``end``) are always decided."""
+        if kernel_only and not end:
+            c = solve_column(float(tau), float(H), beta, sign, modes, rtol=rtol, _finish=False)
+            return c.jumped & ~c.fallback, ~c.fallback
+        return jumped_at(tau, beta), np.ones(beta.size, bool)
+
     while True:
         grid = np.geomspace(tau_min, tau_max, n_scan)
-        J = np.stack([jumped_at(t, beta) for t in grid], axis=1)  # (beta, tau)
-        if not J[:, -1].any() or tau_max >= limits.TAU_MAX:
+        cols = [scan_at(t, k in (0, n_scan - 1)) for k, t in enumerate(grid)]
+        J = np.stack([c[0] for c in cols], axis=1)  # (beta, tau)
+        D = np.stack([c[1] for c in cols], axis=1)  # decided
+        # re-scan while the shell still jumps at the top (or the top is open)
+        if not (J[:, -1] | ~D[:, -1]).any() or tau_max >= limits.TAU_MAX:
             break
         tau_max = min(4.0 * tau_max, limits.TAU_MAX)
-    intervals, top, widths = [], [], []
+    intervals, top, widths, undetermined = [], [], [], []
     for i, b in enumerate(beta):
         row = J[i]
+        idx = np.flatnonzero(D[i])  # the decided scan points
+        undetermined.append(bool(idx.size == 0))
+        if idx.size == 0:
+            intervals.append([])
+            top.append(math.nan)
+            widths.append(None)
+            continue
         edges = []
-        for k in range(n_scan - 1):
-            if row[k] != row[k + 1]:
-                lo, hi = grid[k], grid[k + 1]
-                j_lo = row[k]
+        for k1, k2 in zip(idx[:-1], idx[1:]):
+            if row[k1] != row[k2]:
+                lo, hi = grid[k1], grid[k2]
+                j_lo = row[k1]
                 opened = [0, 0.0]
                 while hi - lo > tol * lo:
                     step = bisect_step(lo, hi, b, opened)
@@ -1117,9 +1139,15 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
                     else:
                         hi = mid
                 edges.append((lo, hi, bool(j_lo)))
-        widths.append(max(float(h / lo_ - 1.0) for lo_, h, _ in edges) if edges else None)
+        # open ends of the scan are unresolved regions, as an edge's bracket is
+        spans = [float(h / lo_ - 1.0) for lo_, h, _ in edges]
+        if idx[0] > 0:
+            spans.append(float(grid[idx[0]] / grid[0] - 1.0))
+        if idx[-1] < n_scan - 1:
+            spans.append(float(grid[-1] / grid[idx[-1]] - 1.0))
+        widths.append(max(spans) if spans else None)
         ivs = []
-        start = float(grid[0]) if row[0] else None
+        start = float(grid[idx[0]]) if row[idx[0]] else None
         for lo, hi, was_jumping in edges:
             if was_jumping:
                 ivs.append([start, float(lo)])
@@ -1127,7 +1155,7 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
             else:
                 start = float(hi)
         if start is not None:
-            ivs.append([start, float(grid[-1])])
+            ivs.append([start, float(grid[idx[-1]])])
         intervals.append(ivs)
         top.append(ivs[-1][1] if ivs else math.nan)
     return {
@@ -1139,6 +1167,7 @@ def boundary(beta, H: float, *, tau_min: float = 1e-3, tau_max: float | None = N
         "scan_ratio": float(grid[1] / grid[0]),
         "damping": float(H),
         "edge_width": widths,
+        "undetermined": undetermined,
     }
 
 

@@ -79,9 +79,13 @@ def _reasons(res, tau_min: float, tau_max: float) -> list:
 
     bc = beta_crit()
     out = []
-    for b, tb in zip(res["beta"], res["tau_boundary"]):
+    unknown = res.get("undetermined") or [False] * len(res["beta"])
+    for b, tb, u in zip(res["beta"], res["tau_boundary"], unknown):
         if tb is not None and not (isinstance(tb, float) and math.isnan(tb)):
             out.append(None)
+        elif u:
+            out.append(f"undetermined: the certified march settled none of the scanned tau in "
+                       f"[{tau_min:g}, {tau_max:g}] (grazes within its truncation band)")
         elif b < bc:
             out.append(f"no jump at any scanned tau in [{tau_min:g}, {tau_max:g}]: beta = {b:g} "
                        f"is below beta_crit = {bc:.4g} (SI eq:betacrit), under which the shell "

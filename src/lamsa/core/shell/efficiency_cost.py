@@ -121,7 +121,8 @@ def bisect_jump_cost(tau: float, H: float, rtol: float = _RTOL, modes="converged
 def boundary_cost(taus, H: float, n_beta: int, tol: float, rtol: float = _RTOL,
                   modes="converged") -> float:
     """Modelled CPU seconds of ``lamsa.sweep.boundary``: the scan (one column of all betas
-    per tau of ``taus``) and the bisection of ``BOUNDARY_EDGES_PER_BETA`` edges per beta
+    per tau of ``taus``; where the march applies, a jump() per beta at both ends, the only
+    scan points whose open betas go to jump()) and the bisection of ``BOUNDARY_EDGES_PER_BETA`` edges per beta
     (from the scan ratio down to relative width ``tol``), each point at the scan's dearest
     tau: where the march applies, ``BISECT_PROBES`` single-beta columns per step and
     ``BISECT_JUMP_MAX`` jump() calls per edge (at most ``BISECT_JUMP_BUDGET_S`` in all);
@@ -130,6 +131,8 @@ def boundary_cost(taus, H: float, n_beta: int, tol: float, rtol: float = _RTOL,
     (docs/limits.md)."""
     taus = sorted(float(t) for t in taus)
     scan = sum(column_cost(t, H, n_beta, rtol, modes=modes) for t in taus)
+    if H * H / 4.0 < math.pi**4:  # the two ends of the scan: open points go to jump()
+        scan += n_beta * sum(bisect_jump_cost(t, H, rtol, modes) for t in (taus[0], taus[-1]))
     ratio = taus[-1] / taus[0] if len(taus) < 2 else taus[1] / taus[0]
     ratio = max(ratio, 1.0 + tol)
     steps = max(1, math.ceil(math.log2(math.log(ratio) / math.log1p(tol)))) \
