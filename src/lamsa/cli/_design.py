@@ -65,7 +65,7 @@ def register(sub) -> None:
                         f"evaluation at the dearest corner of the bounds; default "
                         f"{L.DESIGN_COST_MAX_S:g}): a larger run is refused before any "
                         "solve (docs/limits.md)")
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, _own_progress=True)
 
 
 def _int(name: str, text) -> int:
