@@ -595,3 +595,42 @@ def test_output_in_a_folder_that_takes_no_files_is_refused_before_work(capsys):
     code, _, err = run(capsys, "plot-release", "--beta", "10", "--tau", "0.05",
                        "--damping", "0.1", "-o", "/proc/x.png")
     assert code == 2 and "/proc/x.png" in one_line_error(err)
+
+
+# ------------------------------- fuzz findings of the valid-vector strategies (issue 17)
+
+@pytest.mark.parametrize("argv", [
+    ["phase", "--beta", "0.1:10:2:log", "--tau=0.1", "--damping=51.1,0.1,0.1", "-o", "{tmp}/p.nc"],
+    ["efficiency", "--beta", "1", "--damping", "0.1", "--tau", "0.1,0.1"],
+    ["boundary", "--damping", "0.1", "--beta", "0.05,0.05,1"],
+])
+def test_an_axis_with_a_repeated_value_is_refused(tmp_path, capsys, argv):
+    # fuzz finding: `phase ... --damping=51.1,0.1,0.1 --plot F.png` computed the grid, then
+    # failed in the figure (pandas InvalidIndexError, exit 1): an axis with a repeated value
+    # is refused while parsing, for every command that takes an axis (_common._axis_spec)
+    code, _, err = run(capsys, *[a.format(tmp=tmp_path) for a in argv])
+    assert code == 2
+    line = one_line_error(err)
+    assert "given twice" in line and "distinct" in line
+
+
+def test_phase_plot_of_an_unsorted_list_axis(tmp_path, capsys):
+    # fuzz finding: `phase --beta 1 --tau 0 --damping 1.5,0,0.1 --plot F.png` said "error:
+    # index must be monotonic increasing or decreasing" (xarray's nearest selection of the
+    # H panel); a list axis may be given in any order, the panels are drawn from it sorted
+    code, out, err = run(capsys, "phase", "--beta", "2,1", "--tau", "0.2,0.1", "--damping",
+                         "1.5,0,0.1", "-o", tmp_path / "p.nc", "--plot", tmp_path / "p.png",
+                         "--quiet")
+    assert code == 0, err
+    assert (tmp_path / "p.png").stat().st_size > 0
+
+
+def test_efficiency_plot_of_curves_that_never_jump(tmp_path, capsys):
+    # fuzz finding: `efficiency --beta 1 --damping 0 --tau 1 --plot F.png` (no jump at the
+    # one computed tau) said "error: Data cannot be log-scaled because all values are <= 0"
+    # (matplotlib, saving the figure): the empty log axes now get limits and a note
+    code, out, err = run(capsys, "efficiency", "--beta", "1", "--damping", "0", "--tau", "1",
+                         "--plot", tmp_path / "e.png", "--json", "--quiet")
+    assert code == 0, err
+    assert json.loads(out)[0]["efficiency_percent"] == [0.0]
+    assert (tmp_path / "e.png").stat().st_size > 0

@@ -36,12 +36,18 @@ from lamsa.cli import build_parser
 
 sys.path.insert(0, str(Path(__file__).parent))
 import _fuzz_child  # noqa: E402 - the forked child's entry point, beside this file
+import _fuzz_inputs  # noqa: E402 - generated input files (tracks, devices, stores)
 
 SRC = str(Path(lamsa.cli.__file__).resolve().parents[2])
 
 #: examples per sub-command: default run (bounded, ~1-3 s per sub-command), slow run
 FUZZ_EXAMPLES = int(os.environ.get("LAMSA_FUZZ_EXAMPLES", "4"))
-FUZZ_EXAMPLES_SLOW = int(os.environ.get("LAMSA_FUZZ_EXAMPLES", "8"))
+FUZZ_EXAMPLES_SLOW = int(os.environ.get("LAMSA_FUZZ_EXAMPLES", "4"))
+#: the default run draws its few examples in the ``wild`` mode only (mostly refused at parse
+#: time: its cost stays ~1-3 s per sub-command); the slow run and every campaign
+#: (``LAMSA_FUZZ_EXAMPLES``) mix the valid, mutant and wild modes (``_example``), whose
+#: valid vectors reach the computations (seconds each)
+DEFAULT_MODES = ("wild",) if "LAMSA_FUZZ_EXAMPLES" not in os.environ else None
 #: wall-clock limit of one run [s]: a refusal takes < 1 s; an accepted run inside the
 #: documented ranges must finish (generous for a 2-core machine shared with other work)
 TIME_LIMIT_S = float(os.environ.get("LAMSA_FUZZ_TIME_LIMIT", "120"))
@@ -108,7 +114,7 @@ def _logu(lo, hi):
 
 def _small_axis(values):
     """A small axis (<= 4 points) of plausible values: the grid stays cheap."""
-    return st.one_of(st.lists(values, min_size=1, max_size=3).map(",".join),
+    return st.one_of(st.lists(values, min_size=1, max_size=3, unique_by=float).map(",".join),
                      st.tuples(values, values, st.integers(1, 4), st.booleans()).map(
                          lambda t: f"{min(t[0], t[1], key=float)}:{max(t[0], t[1], key=float)}"
                                    f":{t[2]}" + (":log" if t[3] else "")))
@@ -178,9 +184,11 @@ SANE = {
 
 #: options always given (with these values) when the predicate holds for the argument
 #: vector drawn so far: the rod's --max-cost (a modelled worst case, lamsa.core.rod_cost)
-#: defaults to 300 s for a run and 14 400 s for a map, far beyond TIME_LIMIT_S; 20 modelled
-#: s keeps every accepted rod vector inside it (the model over-estimates, docs/limits.md)
-_ROD_COST = st.sampled_from(["1", "5", "20"])
+#: defaults to 300 s for a run and 14 400 s for a map, far beyond TIME_LIMIT_S; 20-40
+#: modelled s keeps every accepted rod vector inside it (the model over-estimates,
+#: docs/limits.md) and admits the flight of a small rod (N = 4: 3 s, N = 16: 6 s modelled);
+#: 1 s refuses every run with a flight (the cost check itself)
+_ROD_COST = st.sampled_from(["1", "20", "40"])
 
 
 def _figure_names():
@@ -251,49 +259,325 @@ def _value_strategy(action, base: Path, outs=frozenset()):
     return st.one_of(FLOATS, INTS, JUNK)
 
 
+# ------------------------------------------------------------- valid argument vectors
+# Most examples must reach the computation: hangs, crashes and runaway costs show only
+# there (issue 17).  An example is drawn in one of three modes (``_example``):
+#
+# * ``valid`` (half): every option given is drawn from VALID, a plausible value inside the
+#   documented ranges (docs/limits.md) and cheap (small grids, few segments, short
+#   records: an accepted run takes seconds), required options always given, input files
+#   generated well-formed (tests/_fuzz_inputs.py); the run should mostly exit 0;
+# * ``mutant`` (a quarter): a valid vector with one thing wrong: one value replaced by a
+#   wild one (junk, extreme floats, bad ranges, bad paths), a required option left out,
+#   a stray word, or an input file mutated (missing column, NaN, huge field, empty...);
+# * ``wild`` (a quarter): every option drawn as before the valid mode, from SANE with a
+#   random probability ``sane`` and from the whole float range, junk and bad paths
+#   otherwise (the default run's only mode: DEFAULT_MODES).
+
+from _fuzz_inputs import DEVICE_FLAG_VALUES, device_toml, sweep_store, tracks_csv  # noqa: E402,I001
+
+
+def _fresh(*suffixes):
+    """A fresh output file named after its option, in the example's folder."""
+    return lambda base, dest: st.sampled_from(suffixes).map(
+        lambda s: str(base / f"{dest}{s}"))
+
+
+def _f(lo, hi, fmt=".4g"):
+    return st.floats(lo, hi).map(lambda x: f"{x:{fmt}}")
+
+
+_BETA_OK = st.one_of(_logu(1e-2, 1e4), st.sampled_from(["0.1", "1", "10", "30", "1e-6",
+                                                         "1e6", "0.05", "5"]))
+_TAU_OK = st.one_of(_logu(1e-3, 100), st.sampled_from(["0", "0.01", "0.1", "1", "1e-4",
+                                                       "1e4", "3"]))
+_TAU_POS = st.one_of(_logu(1e-3, 100), st.sampled_from(["0.01", "0.1", "1", "1e4"]))
+_H_OK = st.one_of(_f(0, 60), _logu(1e-3, 1e4), st.sampled_from(["0", "0.1", "19.7",
+                                                                "19.8", "25", "1e4"]))
+_PROFILE = st.sampled_from(["0.1", "0.2,-0.1", "-0.3", "0.05,0.05,0.05", "0.5", "0",
+                            "0.3,0.2,0.1,0.05"])
+_MODES_OK = st.sampled_from(["converged", "converged", "paper", "1", "3", "50", "2000"])
+_ROD_K = _f(0.05, 4.5, ".3g")
+_ROD_TAU = st.sampled_from(["0", "0.01", "0.05", "0.2", "1"])
+
+VALID = {
+    "jump": {"beta": _BETA_OK, "tau": _TAU_OK, "damping": _H_OK, "modes": _MODES_OK,
+             "rtol": st.one_of(_logu(1e-8, 0.1), st.sampled_from(["1e-10", "0.1"])),
+             "thickness_profile": _PROFILE, "curvature_profile": _PROFILE},
+    "plot-release": {"beta": _BETA_OK, "tau": _TAU_OK, "damping": _H_OK,
+                     "output": _fresh(".png", ".pdf", ".svg", ".jpg"),
+                     "thickness_profile": _PROFILE, "curvature_profile": _PROFILE},
+    "phase": {"beta": _small_axis(_BETA_OK), "tau": _small_axis(_TAU_OK),
+              "damping": _small_axis(_H_OK), "output": _fresh(".nc", ".zarr"),
+              "plot": _fresh(".png"), "modes": _MODES_OK, "rtol": _logu(1e-8, 0.1),
+              "model": st.sampled_from(["linear"] * 3 + ["nonlinear"]),
+              "curvature": _small_axis(_ROD_K), "segments": st.sampled_from(["16", "32"]),
+              "tau_block": st.sampled_from(["1", "2", "8"]),
+              "dask_timeout": st.sampled_from(["1", "60"]),
+              "max_memory": st.sampled_from(["1G", "8G", "100M"])},
+    "boundary": {"beta": _small_axis(st.one_of(_logu(1e-2, 100), st.just("0.05"))),
+                 "damping": _H_OK, "n_scan": st.sampled_from(["2", "4", "8", "16"]),
+                 "tau_min": st.sampled_from(["1e-3", "1e-2", "0.1"]),
+                 "tau_max": st.sampled_from(["1", "10", "100"]),
+                 "tol": st.one_of(_logu(1e-6, 0.5), st.just("1e-10")),
+                 "modes": _MODES_OK},
+    "efficiency": {"beta": _small_axis(_BETA_OK), "damping": _small_axis(_H_OK),
+                   "tau": _small_axis(_TAU_POS), "modes": _MODES_OK,
+                   "rtol": _logu(1e-8, 0.1), "tau_rtol": _logu(1e-4, 1),
+                   "max_evaluations": st.sampled_from(["1", "10", "50", "200"]),
+                   "output": _fresh(".nc"), "plot": _fresh(".png")},
+    "elastica": {"curvature": st.one_of(_logu(1e-3, 30), st.sampled_from(
+                     ["1e-8", "1", "3", "6", "13", "1e3"])),
+                 "beta": st.one_of(_logu(1e-2, 1e6), st.sampled_from(["inf", "inf", "1e-4"]))},
+    "case": {"modulus": st.one_of(st.just("0"), _logu(1e2, 1e7), st.just("1e12"))},
+    "massspring": {"beta": _logu(1e-2, 1e4), "gamma": st.one_of(_f(0, 3), _logu(1e-3, 1e3)),
+                   "mu": st.one_of(_logu(1e-3, 10), st.just("0")),
+                   "tau": st.one_of(st.just("0"), _logu(1e-3, 10))},
+    "fit-damping": {"tracks": lambda base, dest: tracks_csv(base, mutated=0.0),
+                    "length": _logu(1e-2, 0.2), "thickness": _logu(1e-5, 1e-3),
+                    "density": _logu(500, 8000), "modulus": _logu(1e8, 2e11),
+                    "rtol": _logu(1e-3, 10), "plot": _fresh(".png", ".pdf", ".svg")},
+    "simulate-tracks": {"output": _fresh(".csv"), "damping": _f(0, 10),
+                        "noise": st.sampled_from(["0", "1e-6", "1e-4"]),
+                        "fps": st.sampled_from(["100", "1000", "5000"]),
+                        "duration": st.sampled_from(["0.01", "0.05", "0.2", "1"]),
+                        "seed": st.integers(0, 1000).map(str),
+                        "length": _logu(1e-2, 0.2), "thickness": _logu(1e-5, 1e-3),
+                        "density": _logu(500, 8000), "modulus": _logu(1e8, 2e11),
+                        "time_scale": _logu(1e-4, 1e-1), "kappa0": _f(-200, -1),
+                        "amplitude": _f(-1, 1), "phase": _f(-7, 7), "mode3": _f(-0.5, 0.5),
+                        "velocity": _f(-5, 5), "spin": _f(-50, 50),
+                        "gravity": st.sampled_from(["0", "9.81", "1.62"])},
+    "nonlinear": {"curvature": _ROD_K, "beta": _logu(0.5, 1e3), "tau": _ROD_TAU,
+                  "damping": _f(0, 5), "segments": st.sampled_from(["4", "8", "16"]),
+                  "thickness_profile": _PROFILE, "curvature_profile": _PROFILE},
+    "animate": {"curvature": _ROD_K, "beta": _logu(0.5, 1e3), "tau": _ROD_TAU,
+                "damping": _f(0, 5), "segments": st.sampled_from(["4", "8"]),
+                "output": _fresh(".gif"), "frames": st.sampled_from(["2", "3", "5"]),
+                "fps": st.sampled_from(["1", "10", "24", "100"])},
+    "reproduce": {"output": lambda base, dest: st.just(str(base / "figures")),
+                  "only": st.deferred(lambda: st.sampled_from(_figure_names())),
+                  "workers": st.sampled_from(["1", "2"])},
+    "predict": {"device": lambda base, dest: device_toml(base, mutated=0.0),
+                **DEVICE_FLAG_VALUES,
+                "samples": st.sampled_from(["0", "2", "5", "20"]),
+                "seed": st.integers(0, 2**32).map(str), "plot": _fresh(".png", ".svg")},
+    "verify": {"store": lambda base, dest: sweep_store(base)},
+    "latch": {**{k[1]: v for k, v in SANE.items() if k[0] == "latch"},
+              "segments": st.sampled_from(["8", "16", "32"]),
+              "mass_ratio": st.one_of(_logu(1e-3, 10), st.just("0")),
+              "t_max": st.sampled_from(["0.5", "5", "20"])},
+    "design": {"device": lambda base, dest: device_toml(base, mutated=0.0, deep=False),
+               **{k[1]: v for k, v in SANE.items() if k[0] == "design"},
+               "model": st.sampled_from(["linear", "linear", "auto"]),
+               "seed": st.integers(0, 100).map(str), "threads": st.sampled_from(["1", "2"]),
+               "plot": _fresh(".png")},
+}
+#: chance that an optional option is given in a valid vector (default 1/4): predict has
+#: 15 device flags, and a flag overrides the file (two curvatures conflict)
+VALID_INCLUDE = {"predict": 0.06}
+#: options always given in a valid vector although the parser does not require them
+VALID_REQUIRED = {("reproduce", "output")}
+#: switches never given in a valid vector (each turns the vector invalid or leaves the
+#: computation: ``phase --resume`` of a fresh .nc, ``reproduce --list``)
+VALID_SWITCHES_OFF = {("phase", "resume"), ("reproduce", "list"), ("phase", "overwrite")}
+
+
+def _valid_fix(command: str, opts: dict, draw) -> None:
+    """Make a valid vector consistent across its options (``opts``: dest -> value list)."""
+    def drop(*dests):
+        for d in dests:
+            opts.pop(d, None)
+
+    if command in ("jump", "plot-release") and ("thickness_profile" in opts or
+                                                "curvature_profile" in opts):
+        # a profiled strip: the exponential release, 'converged' modes (docs/profiled.md)
+        drop("protocol", "modes")
+    elif command == "fit-damping":  # the material constants go together
+        keys = ("length", "thickness", "density", "modulus")
+        if any(k in opts for k in keys):
+            for k in keys:
+                opts.setdefault(k, [draw(VALID[command][k])])
+    elif command == "case":
+        if opts.get("name") != ["larva"]:
+            drop("section", "density", "curl_time_scale", "modulus")
+    elif command == "elastica":
+        if opts.get("method") == ["elliptic"]:
+            opts["beta"] = ["inf"]
+    elif command == "phase":
+        if opts.get("model") == ["nonlinear"]:
+            opts["beta"] = [draw(_BETA_OK)]
+            opts["damping"] = [draw(_f(0, 5))]
+            opts["tau"] = [draw(_small_axis(_ROD_TAU))]
+            opts.setdefault("curvature", [draw(_small_axis(_ROD_K))])
+            drop("tau_block", "modes", "rtol")
+            if "segments" in opts and "no_error_estimate" not in opts:
+                opts["segments"] = ["32"]
+        else:
+            drop("curvature", "segments", "no_error_estimate")
+    elif command == "latch":
+        if "latch_speed" in opts:
+            drop("motor_force", "motor_speed")
+        elif opts.get("latch_mass") == ["inf"]:
+            opts["latch_mass"] = ["1"]
+        if opts.get("body") != ["rod"]:
+            drop("curvature", "segments")
+        if opts.get("body") == ["massspring"] and "beta" in opts and \
+                float(opts["beta"][0]) <= 1:  # the mass-spring's beta is > 1
+            opts["beta"] = [draw(_logu(1.1, 1e3))]
+    elif command == "predict":
+        if opts.get("model") != ["linear"] and opts.get("samples", ["0"]) != ["0"]:
+            opts["samples"] = ["2"]
+        if "plot" in opts:
+            opts.setdefault("samples", ["5"])
+            if opts["samples"] == ["0"]:
+                opts["samples"] = ["2"]
+        # a flag replaces the file's alternative forms, but two flags of one group conflict
+        for group in (("radius_of_curvature", "curvature", "rise"),
+                      ("damping", "drag_coefficient", "decay_rate")):
+            drop(*[d for d in group if d in opts][1:])
+    elif command == "design":
+        if opts.get("model") != ["linear"]:
+            opts["maxiter"], opts["popsize"] = ["1"], ["2"]
+
+
+LAST_MODE = None
+
+
+def _example(command: str, base: Path, modes=None):
+    """One argument vector: valid (1/2), mutant (1/4) or wild (1/4), or one of ``modes``."""
+    return st.sampled_from(list(modes or ("valid", "valid", "mutant", "wild"))).flatmap(
+        lambda mode: argv_for(command, base, mode=mode) if mode != "wild" else
+        st.floats(0, 1).flatmap(lambda sane: argv_for(command, base, sane)))
+
+
+def _valid_strategy(command, dest, base):
+    v = VALID.get(command, {}).get(dest)
+    if v is not None and not isinstance(v, st.SearchStrategy):
+        return v(base, dest)
+    return v
+
+
 @st.composite
-def argv_for(draw, command: str, base: Path, sane: float = 0.5):
+def argv_for(draw, command: str, base: Path, sane: float = 0.5, mode: str = "wild"):
+    """An argument vector for ``command``: ``mode`` valid, mutant or wild (above)."""
+    global LAST_MODE
+    LAST_MODE = mode  # for campaign drivers counting the outcomes per mode
     p = SUBPARSERS[command]
     outs = frozenset(d for d, *_ in (p.get_default("_outputs") or ())) | \
         frozenset(d for d, *_ in (p.get_default("_inputs") or ()))
-    argv = [command]
-    positionals = []
+    valid = mode in ("valid", "mutant")
+    include_p = VALID_INCLUDE.get(command, 0.25)
+    opts: dict = {}  # dest -> list of values (a switch: [])
+    joined: dict = {}  # dest -> written --flag=value (else --flag value)
+    flags: dict = {}  # dest -> the flag spelling drawn
+    actions = {}
+    positional = []
     for action in p._actions:
         if isinstance(action, (argparse._HelpAction, argparse._VersionAction)):
             continue
         if action.dest in ("debug",):
             continue
+        actions[action.dest] = action
         if not action.option_strings:  # positional
-            if draw(st.integers(0, 9)) > 0:  # usually given
+            positional.append(action.dest)
+            if valid or draw(st.integers(0, 9)) > 0:  # usually given
                 strat = _value_strategy(action, base, outs)
-                if (command, action.dest) in SANE and draw(st.floats(0, 1)) < sane:
-                    strat = SANE[(command, action.dest)]
-                positionals.append(draw(strat))
+                # the wild mode draws from SANE only (the strategies before the valid mode)
+                good = _valid_strategy(command, action.dest, base) if valid else \
+                    SANE.get((command, action.dest))
+                if action.choices and valid:
+                    good = st.sampled_from(sorted(map(str, action.choices)))
+                if good is not None and (valid or draw(st.floats(0, 1)) < sane):
+                    strat = good
+                opts[action.dest] = [draw(strat)]
             continue
-        flag = draw(st.sampled_from(action.option_strings))
+        flags[action.dest] = draw(st.sampled_from(action.option_strings))
         if action.nargs == 0:  # a switch
-            if (command, action.dest) in FORCED_SWITCHES or draw(st.booleans()):
-                argv.append(flag)
+            if (command, action.dest) in FORCED_SWITCHES or (
+                    draw(st.booleans()) and not (
+                        valid and (command, action.dest) in VALID_SWITCHES_OFF)):
+                opts[action.dest] = []
             continue
+        n = action.nargs if isinstance(action.nargs, int) else 1
+        good = _valid_strategy(command, action.dest, base)
+        if good is None and action.choices:
+            good = st.sampled_from(sorted(map(str, action.choices)))
         forced = FORCED.get((command, action.dest))
-        if forced and forced[0](argv):
-            argv.append(f"{flag}={draw(forced[1])}")
+        if forced and forced[0]([command, *(v for vs in opts.values() for v in vs)]):
+            opts[action.dest] = [draw(good if valid and good is not None else forced[1])]
+            joined[action.dest] = True
+            continue
+        if valid:
+            required = action.required or (command, action.dest) in VALID_REQUIRED
+            if not required and (good is None or draw(st.floats(0, 1)) >= include_p):
+                continue
+            opts[action.dest] = [draw(good if good is not None else
+                                      _value_strategy(action, base, outs))
+                                 for _ in range(n)]
+            joined[action.dest] = n == 1 and not draw(st.booleans())
             continue
         include = action.required or draw(st.integers(0, 3)) == 0
         if action.required and draw(st.integers(0, 19)) == 0:
             include = False  # sometimes leave a required option out
         if not include:
             continue
-        n = action.nargs if isinstance(action.nargs, int) else 1
         strat = _value_strategy(action, base, outs)
-        if (command, action.dest) in SANE and draw(st.floats(0, 1)) < sane:
-            strat = SANE[(command, action.dest)]
-        values = [draw(strat) for _ in range(n)]
-        argv += [flag, *values] if n > 1 or draw(st.booleans()) else [f"{flag}={values[0]}"]
-    if argv[1:] and draw(st.integers(0, 9)) == 0:
-        argv.append(draw(JUNK))  # a stray word
-    return argv + positionals if positionals and draw(st.booleans()) else \
-        argv[:1] + positionals + argv[1:]
+        good = SANE.get((command, action.dest))
+        if good is not None and draw(st.floats(0, 1)) < sane:
+            strat = good
+        opts[action.dest] = [draw(strat) for _ in range(n)]
+        joined[action.dest] = n == 1 and not draw(st.booleans())
+    stray = None
+    if valid:
+        _valid_fix(command, opts, draw)
+        # forced options after the fix (phase --max-cost with --model nonlinear)
+        for (c, dest), (pred, strat) in FORCED.items():
+            if c == command and dest not in opts and dest in actions and \
+                    pred([command, *(v for vs in opts.values() for v in vs)]):
+                opts[dest] = [draw(strat)]
+    if mode == "mutant":
+        what = draw(st.sampled_from(["value", "value", "value", "drop", "stray", "file"]))
+        given = sorted(d for d, vs in opts.items() if vs)
+        if what == "file" and command in MUTABLE_FILES:
+            dest, strat = MUTABLE_FILES[command]
+            if dest in opts:
+                opts[dest] = [draw(strat(base))]
+        elif what == "drop" and opts:
+            opts.pop(draw(st.sampled_from(sorted(opts))))
+        elif what == "stray" or not given:
+            stray = draw(JUNK)
+        else:
+            dest = draw(st.sampled_from(given))
+            k = draw(st.integers(0, len(opts[dest]) - 1))
+            opts[dest][k] = draw(_value_strategy(actions[dest], base, outs))
+    elif not valid and len(opts) > len([d for d in positional if d in opts]) and \
+            draw(st.integers(0, 9)) == 0:
+        stray = draw(JUNK)  # a stray word
+    argv = [command]
+    pos = []
+    for dest, values in opts.items():
+        if dest in positional:
+            pos += values
+            continue
+        flag = flags[dest]
+        if not values:
+            argv.append(flag)
+        elif len(values) == 1 and joined.get(dest, True):
+            argv.append(f"{flag}={values[0]}")
+        else:
+            argv += [flag, *values]
+    if stray is not None:
+        argv.append(stray)
+    return argv + pos if pos and draw(st.booleans()) else argv[:1] + pos + argv[1:]
+
+
+#: input files of a valid vector that a mutant replaces by a damaged one
+MUTABLE_FILES = {
+    "fit-damping": ("tracks", lambda base: tracks_csv(base, mutated=1.0)),
+    "predict": ("device", lambda base: device_toml(base, mutated=1.0)),
+    "design": ("device", lambda base: device_toml(base, mutated=1.0, deep=False)),
+}
 
 
 # ------------------------------------------------------------------------------ running
@@ -355,6 +639,7 @@ def run_forked(argv, base: Path):
     ctx = _context()
     work = Path(tempfile.mkdtemp(dir=base))
     _prepare(work)
+    _fuzz_inputs.materialise(argv, work)
     argv = [a.replace(str(base), str(work)) for a in argv]
     out, err = work / ".stdout", work / ".stderr"
     t0 = time.monotonic()
@@ -372,8 +657,33 @@ def run_forked(argv, base: Path):
         elapsed
 
 
+def _verify_not_intact(out: str, err: str) -> bool:
+    """``verify``'s documented answer for a store with damaged or missing blocks: exit 1,
+    saying "not intact" (text) or ``"intact": false`` (--json)."""
+    if "not intact" in err:
+        return True
+    try:
+        import json
+
+        return json.loads(out).get("intact") is False
+    except (ValueError, AttributeError):
+        return False
+
+
+#: exit statuses other than 0 and 2 that a command documents, with the check that its
+#: output says so: ``verify`` answers 1 for a store with damaged or missing blocks (its
+#: --help; the fuzz damages stores on purpose, tests/_fuzz_inputs.py)
+DOCUMENTED_STATUS = {("verify", 1): _verify_not_intact}
+
+
 def check(argv, status, out, err, elapsed):
     what = f"lamsa {' '.join(argv)}"
+    inputs = _fuzz_inputs.describe(argv)
+    if inputs:
+        what += f"\ninput files:\n{inputs}"
+    said = DOCUMENTED_STATUS.get((argv[0] if argv else "", status))
+    if said is not None and "internal error" not in err and said(out, err):
+        status = 0  # the documented answer (a damaged store), not a failure
     if os.environ.get("LAMSA_FUZZ_LOG"):
         with open(os.environ["LAMSA_FUZZ_LOG"], "a") as f:
             f.write(f"{elapsed:7.2f}s {status} {what[:300]!r} | {err.strip()[-200:]!r}\n")
@@ -390,7 +700,7 @@ CHEAP = {"reproduce": ["--list"]}  # a full --quick reproduction takes minutes
 
 
 def _fuzz(command: str, n: int, tmp_path_factory, derandomize: bool | None = None,
-          extra_argv=()):
+          extra_argv=(), modes=None):
     if command in SKIP:
         pytest.skip(SKIP[command])
     base = tmp_path_factory.mktemp(f"fuzz-{command}")
@@ -398,7 +708,7 @@ def _fuzz(command: str, n: int, tmp_path_factory, derandomize: bool | None = Non
 
     @settings(max_examples=n, deadline=None, database=None,
               suppress_health_check=list(HealthCheck), **extra)
-    @given(argv=st.floats(0, 1).flatmap(lambda sane: argv_for(command, base, sane)))
+    @given(argv=_example(command, base, modes))
     def prop(argv):
         argv = [*argv, *extra_argv]
         check(argv, *run_forked(argv, base))
@@ -411,7 +721,7 @@ def test_fuzz_every_subcommand(command, tmp_path_factory):
     # the default run always uses the same examples (it gates everybody's test run); the
     # slow run and LAMSA_FUZZ_EXAMPLES runs explore new ones (unless HYPOTHESIS_PROFILE=ci)
     _fuzz(command, FUZZ_EXAMPLES, tmp_path_factory, derandomize=True,
-          extra_argv=CHEAP.get(command, ()))
+          extra_argv=CHEAP.get(command, ()) if DEFAULT_MODES else (), modes=DEFAULT_MODES)
 
 
 @pytest.mark.slow
@@ -437,7 +747,8 @@ def test_fuzz_sample_as_real_process(data, tmp_path_factory):
     command = data.draw(st.sampled_from([c for c in COMMANDS if c not in SKIP]))
     base = tmp_path_factory.mktemp("fuzz-proc")
     _prepare(base)
-    argv = data.draw(argv_for(command, base))
+    argv = data.draw(_example(command, base, DEFAULT_MODES))
+    _fuzz_inputs.materialise(argv, base)
     env = dict(os.environ, PYTHONPATH=SRC, LAMSA_CRASH_DIR=str(base / "crash"))
     t0 = time.monotonic()
     try:
@@ -446,3 +757,20 @@ def test_fuzz_sample_as_real_process(data, tmp_path_factory):
     except subprocess.TimeoutExpired:
         pytest.fail(f"lamsa {' '.join(argv)}: no answer within {TIME_LIMIT_S} s")
     check(argv, r.returncode, r.stdout, r.stderr, time.monotonic() - t0)
+
+
+@settings(max_examples=15, deadline=None, database=None, derandomize=True,
+          suppress_health_check=list(HealthCheck))
+@given(data=st.data())
+def test_generated_inputs_are_well_formed(data, tmp_path_factory):
+    """The valid input files of the strategies are valid (else the fuzz's valid vectors
+    would only test refusals): a tracks CSV reads, a device file builds a Device."""
+    from lamsa.device import Device
+    from lamsa.tracks import read_tracks
+
+    base = tmp_path_factory.mktemp("fuzz-inputs")
+    tracks = data.draw(_fuzz_inputs.tracks_csv(base, mutated=0.0))
+    device = data.draw(_fuzz_inputs.device_toml(base, mutated=0.0))
+    _fuzz_inputs.materialise([tracks, device], base)
+    assert read_tracks(tracks).n_samples >= 40
+    assert Device.from_toml(device).groups()["beta"] > 0

@@ -232,6 +232,12 @@ def _axis_spec(prefix, text, positive, lo, hi, allow_zero, max_points, reason):
             values = [float(v) for v in items]
         except ValueError:
             raise UserError(f"{prefix}not a number in {text!r}") from None
+        seen = set()
+        for v in values:
+            if v in seen:  # a grid axis with a repeated value (fuzz finding, issue 17)
+                raise UserError(f"{prefix}{v:g} is given twice in {text!r}: the values of an "
+                                "axis must be distinct")
+            seen.add(v)
         spec, checked = ("list", values), values
     if not all(math.isfinite(v) for v in checked):
         raise UserError(f"{prefix}values must be finite, got {text!r}")

@@ -77,6 +77,17 @@ def plot_efficiency_curves(curves, *, pessimal=None, comparison=(), limits=None,
                         mfc="none" if styles.get(float(beta)) != "-" else None)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    jumped = [e for c in curves for e, j in zip(np.asarray(c.efficiency_percent, float),
+                                                np.asarray(c.jumped, bool))
+              if j and np.isfinite(e) and e > 0]
+    if not jumped:
+        # nothing to draw on the log axes (no curve jumped at its computed tau): matplotlib
+        # refused to save the figure ("Data cannot be log-scaled", fuzz finding, issue 17)
+        tmax = max(float(np.max(c.tau)) for c in curves)
+        ax.set_xlim(tmin / 2, tmax * 2 if tmax > tmin else tmin * 2)
+        ax.set_ylim(1e-3, 1e2)
+        ax.text(0.5, 0.5, "no jump at the computed release times", transform=ax.transAxes,
+                ha="center", va="center", color="0.4")
     ax.set_xlabel(r"release time $\tau$")
     ax.set_ylabel(r"efficiency $\mathcal{E} = 100\,K_{\rm trans}/E_0$ [%]")
     ax.set_title(title)

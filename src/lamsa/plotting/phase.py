@@ -63,7 +63,12 @@ def plot_phase_slice(ds, damping: float, ax=None, markers: bool | None = None, b
     contour of a 0/1 field, which cuts corners).  Log-spaced axes are drawn on log axes.
     """
     fig, ax = _axes(ax)
-    sl = ds.sel(damping=damping, method="nearest")
+    # the slice by position (nearest H), its axes sorted: a list axis may be given in any
+    # order (`--damping 1.5,0,0.1`: xarray's nearest selection needs a monotonic index, and
+    # pcolormesh's cells need sorted coordinates; fuzz finding, issue 17)
+    Hs = np.asarray(ds["damping"].values, dtype=float)
+    sl = ds.isel(damping=int(np.argmin(np.abs(Hs - float(damping)))))
+    sl = sl.sortby(["beta", "tau"])
     beta, tau = sl["beta"].values, sl["tau"].values
     J = sl["jumped"].values.astype(bool)
     ratio = sl["t_jump_over_T1"].values
