@@ -125,9 +125,9 @@ def test_open_edge_bisection_is_bounded(monkeypatch):
 
 def test_boundary_cost_covers_the_fuzz_findings():
     """The modelled cost bounds what the three fuzz vectors of issue 17 measured (CPU s,
-    load 3-5): H ~ 0, beta 0.05, 0.05, 3017, 4 scan points: 14 s (before: no answer in
+    load 3-5): H ~ 0, beta 0.05, 0.05, 3017, 4 scan points: 14-15 s (before: no answer in
     100 s); H = 24, beta 1e-6:1:3, 2 scan points (over-damped: jump() at every bisection
-    point, ~1.3 s each near the edge): 27 s; H = 31.3, beta 31.3, 1e5 modes: 31-52 s.
+    point, ~1.3-1.9 s each near the edge): 27-33 s; H = 31.3, beta 31.3, 1e5 modes: 31-52 s.
     The first two stay under the default limit (600 s); the third is refused by it (its
     edges, were there any, would be bisected with jump() at 1e5 modes, ~40 s a point)."""
     from lamsa.core.shell.efficiency_cost import bisect_jump_cost, boundary_cost

@@ -38,6 +38,12 @@ ERROR_LEVELS = 4
 # 2-core reference machine at load average 11-12 (~7 other jobs), runs that do not lift off
 # (K = 2, beta = 10, tau = 10, 320-20 000 steps): 1.9 us at N = 8, 2.8 at 16, 4.4 at 32,
 # 8-11 at 64 (docs/nonlinear.md: 11-17 at load 7-10), 8-18 at 128, 13-27 at 256.
+# Re-measured after the faster kernel (same runs, steps 2000 -> 8000 differenced, load ~4):
+# 1.27 us at N = 8, 1.64 at 16, 2.6-2.7 at 32, 4.7 at 64, 6.6 at 96, 15-17 at 128, 23-25
+# at 256: the model is 3.1-3.9x over up to N = 96 but only 2.0-2.3x at N = 128 (a step in
+# the kernel's cost between 96 and 128), and CPU per step grows 1.5-2.3x from load 4 to the
+# fuzz campaign's load 8-15 (the figures above); kept, so the estimate stays an upper bound
+# at N = 128 under load (a tighter a + b N would not be, docs/limits.md).
 #: fixed part of a step [s]
 STEP_S = 2e-6
 #: per segment and step [s]
