@@ -41,3 +41,19 @@ def test_limits_module_is_pure_python():
              for a in n.names}
     mods = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
     assert not ({"numpy", "scipy", "numba"} & (names | mods))
+
+
+def test_negligible_damping_is_the_undamped_shell():
+    # 0 < H < H_ZERO = 1e-23: exp(-H T/2) rounds to 1 for every T <= 1e7 the solvers reach,
+    # so the shell is H = 0 to double precision; check_shell_groups returns 0 and the
+    # undamped certificates apply (H = 1.787e-205 took the damped paths: fuzz finding)
+    import math
+
+    from lamsa.core.limits import H_ZERO, check_shell_groups
+    from lamsa.core.shell.jump import jump
+
+    assert math.exp(-0.5 * H_ZERO * 1e7) == 1.0
+    assert check_shell_groups(1.0, 0.1, 1.787e-205) == (1.0, 0.1, 0.0)
+    assert check_shell_groups(1.0, 0.1, 1e-20)[2] == 1e-20  # kept: H T/2 reaches 5e-14
+    a, b = jump(10.0, 0.05, 1.787e-205), jump(10.0, 0.05, 0.0)
+    assert a.t_jump == b.t_jump and a.H == 0.0  # the same solve, bit for bit

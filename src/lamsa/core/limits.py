@@ -16,7 +16,7 @@ import math
 from numbers import Real
 
 __all__ = [
-    "BETA_MIN", "BETA_MAX", "TAU_MIN", "TAU_MAX", "H_MAX",
+    "BETA_MIN", "BETA_MAX", "TAU_MIN", "TAU_MAX", "H_MAX", "H_ZERO",
     "RTOL_MIN", "RTOL_MAX", "T_RTOL_MIN", "T_RTOL_MAX", "TAU_RTOL_MIN", "TAU_RTOL_MAX",
     "BOUNDARY_TOL_MIN", "BOUNDARY_TOL_MAX",
     "ELASTICA_K_MIN", "ELASTICA_K_MAX", "ELASTICA_BETA_MIN", "ROD_TAU_MIN", "ROD_TAU_MAX", "ROD_FLIGHT_STEPS_MAX", "check_rod_groups", "MS_BETA_MIN", "MS_BETA_MAX", "MS_GAMMA_MAX", "MS_MU_MAX", "MS_TAU_MAX", "MS_TAU_MIN",
@@ -40,6 +40,11 @@ TAU_MAX = 1e4
 #: above: every mode n <= 22 is over-damped and the shell creeps back over T ~ H/pi^4 > 100
 #: periods; H^2/4 stays far from overflow and the over-damped modes in the series stay few
 H_MAX = 1e4
+#: below (and above 0), the shell's damping is H = 0 to double precision over every horizon
+#: of the solvers (T <= 1e7): H T / 2 <= 5e-17 < 2^-54, so every factor exp(-H T/2) rounds to
+#: 1, and H tau, H^2/4 vanish against 1 and lambda_1; check_shell_groups returns 0 for it, so
+#: the undamped certificates apply (H = 1.787e-205 took the damped paths: fuzz finding)
+H_ZERO = 1e-23
 
 #: most modes of one modal series (n = 1..N): 2e5 odd modes, ~3 MB a row of samples; the
 #: 'converged' policy never asks for more (its tail bound then states what was reached)
@@ -183,16 +188,16 @@ def _sign_first(name: str, value, lo: float, hi: float, positive: bool) -> float
 
 
 def check_shell_groups(beta, tau, H) -> tuple[float, float, float]:
-    """(beta, tau, H) of the linear shell as floats, each checked against its range above."""
+    """(beta, tau, H) of the linear shell as floats, each checked against its range above;
+    0 < H < ``H_ZERO`` is returned as 0 (the same shell to double precision)."""
     _sign_first("beta", beta, BETA_MIN, BETA_MAX, True)
     _sign_first("tau", tau, TAU_MIN, TAU_MAX, False)
     _sign_first("damping H", H, 0.0, H_MAX, False)
-    return (
-        check_range("beta", beta, BETA_MIN, BETA_MAX),
-        check_range("tau", tau, TAU_MIN, TAU_MAX, allow_zero=True,
-                    reason="tau = 0 is the instantaneous release"),
-        check_range("damping H", H, 0.0, H_MAX),
-    )
+    beta = check_range("beta", beta, BETA_MIN, BETA_MAX)
+    tau = check_range("tau", tau, TAU_MIN, TAU_MAX, allow_zero=True,
+                      reason="tau = 0 is the instantaneous release")
+    H = check_range("damping H", H, 0.0, H_MAX)
+    return beta, tau, (0.0 if H < H_ZERO else H)
 
 
 def check_rod_groups(K, beta, tau, H) -> tuple[float, float, float, float]:
