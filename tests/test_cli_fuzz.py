@@ -207,6 +207,10 @@ FORCED = {
     ("phase", "max_cost"): (lambda argv: "nonlinear" in " ".join(argv), _ROD_COST),
     ("nonlinear", "max_cost"): (lambda argv: True, _ROD_COST),
     ("animate", "max_cost"): (lambda argv: True, _ROD_COST),
+    # predict's default 7 200 modelled s too (lamsa.uncertainty.predict_cost: the rod's whole
+    # resolution ladder, >= 410 s at any tau): 1-40 refuses every rod prediction (the cost
+    # check itself), the linear model is not costed (fuzz finding: tau = 15.9, > 120 s)
+    ("predict", "max_cost"): (lambda argv: True, _ROD_COST),
     # boundary's default 600 modelled s is beyond TIME_LIMIT_S too (a shell model that
     # over-estimates 2-25x, docs/limits.md)
     ("boundary", "max_cost"): (lambda argv: True, st.sampled_from(["1", "10", "40"])),

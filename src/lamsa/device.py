@@ -690,12 +690,16 @@ class Device:
 
     # ------------------------------------------------------------------ prediction
     def predict(self, model: str = "auto", samples: int = 0, seed: int | None = 0,
-                progress: bool = False) -> "Prediction":
+                progress: bool = False, max_cost: float | None = None) -> "Prediction":
         """The jump in SI units with the model chosen (``auto``, ``linear``, ``nonlinear``)
-        and, with ± inputs or ``samples`` > 0, Monte Carlo uncertainty (docs/device.md)."""
+        and, with ± inputs or ``samples`` > 0, Monte Carlo uncertainty (docs/device.md).
+        ``max_cost`` [s]: refuse (ValueError) before any solve a prediction whose modelled
+        cost (:func:`lamsa.uncertainty.predict_cost`, a worst case) exceeds it (docs/limits.md;
+        the command line's default ``lamsa predict --max-cost``); None: no bound."""
         from lamsa.uncertainty import predict_device
 
-        return predict_device(self, model=model, samples=samples, seed=seed, progress=progress)
+        return predict_device(self, model=model, samples=samples, seed=seed, progress=progress,
+                              max_cost=max_cost)
 
     def __repr__(self) -> str:
         return f"Device({', '.join(f'{k}={v!r}' for k, v in self.to_fields().items())})"

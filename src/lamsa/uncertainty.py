@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from lamsa.core.limits import check_real_scalar
 from lamsa.device import (
     AUTO_TOLERANCE_PERCENT,
     MAX_SAMPLES,
@@ -28,7 +29,7 @@ from lamsa.device import (
     linear_theory_error,
 )
 
-__all__ = ["predict_device", "linear_answer", "nonlinear_answer", "sample_inputs",
+__all__ = ["predict_device", "predict_cost", "check_predict_cost", "linear_answer", "nonlinear_answer", "sample_inputs",
            "monte_carlo", "summarise", "OUTPUT_KEYS", "PEAK_POWER_POINTS"]
 
 #: SI outputs summarised by the Monte Carlo (the top-level keys of the prediction)
@@ -134,15 +135,28 @@ def linear_answer(groups: dict, scales: dict, protocol: str = "exponential",
 
 # ---------------------------------------------------------------------- the rod
 def nonlinear_answer(groups: dict, scales: dict, protocol: str = "exponential",
-                     rtol: float = AUTO_TOLERANCE_PERCENT / 100) -> dict:
+                     rtol: float = AUTO_TOLERANCE_PERCENT / 100, *,
+                     progress: bool = False) -> dict:
     """The non-linear rod's answer (beyond the paper, docs/nonlinear.md) in SI, at the
     resolution whose error estimate is below ``rtol`` (relative) in T_jump, V and the
-    efficiency (:func:`lamsa.core.rod.resolved_jump`)."""
-    from lamsa.core.rod import resolved_jump
+    efficiency (:func:`lamsa.core.rod.resolved_jump`); ``progress``: a bar on stderr over
+    the segment counts of its ladder."""
+    from lamsa.core.rod import RESOLVED_SEGMENTS, resolved_jump
 
     K, beta, tau, H = (groups["curvature_length"], groups["beta"], groups["tau"],
                        groups["damping"])
-    r = resolved_jump(K, beta, tau, H, protocol=protocol, rtol=rtol)
+    bar = None
+    if progress:
+        from lamsa.sweep import _Progress
+
+        bar = _Progress(len(RESOLVED_SEGMENTS),
+                        f"rod resolution ladder (N = {', '.join(map(str, RESOLVED_SEGMENTS))})")
+    try:
+        r = resolved_jump(K, beta, tau, H, protocol=protocol, rtol=rtol,
+                          callback=None if bar is None else (lambda n: bar.advance()))
+    finally:
+        if bar is not None:
+            bar.close()
     run = r.run
     l = scales["length"]
     t0 = scales["time"]
@@ -222,21 +236,12 @@ def _scales_si(device) -> dict:
                                      "gravity", "EI", "mu", "mass", "height")}
 
 
-def predict_device(device, model: str = "auto", samples: int = 0, seed: int | None = 0,
-                   progress: bool = False) -> Prediction:
-    """:meth:`lamsa.device.Device.predict` (beyond the paper, docs/device.md)."""
-    if device.is_array:
-        raise DeviceError("predict needs scalar fields (one device); arrays are accepted by "
-                          "groups(), or give one value ± its uncertainty")
-    if model not in ("auto", "linear", "nonlinear"):
-        raise DeviceError(f"model must be auto, linear or nonlinear, got {model!r}")
-    samples = _check_samples(samples)
-    groups = device.groups()
-    scales = _scales_si(device)
+def _model_choice(device, model: str, samples: int, groups: dict, warnings: list):
+    """(chosen model, reason) of :func:`predict_device` for the device's groups: the
+    documented choice (:func:`_choose`), then the cases the rod cannot take (K >= 2 pi, a
+    [profile]), which fall back to the linear model."""
     K = groups["curvature_length"]
-    warnings = _device_warnings(device, groups)
     chosen, reason = _choose(model, K, warnings)
-    predictions = {}
     if K >= K_CLOSED:
         warnings.append(f"K = l kappa0 = {K:.4g} >= 2 pi: the unloaded strip would close on "
                         f"itself; no strip model applies (the linear answer is shown only as "
@@ -259,10 +264,107 @@ def predict_device(device, model: str = "auto", samples: int = 0, seed: int | No
                             f"model's, whose documented error at K = {K:.3g} is "
                             f"{linear_theory_error(K):.2g} % (for the uniform strip).")
             chosen, reason = "linear", reason + "; the [profile] is solved by the linear model"
+    return chosen, reason
+
+
+def _check_request(device, model: str, samples) -> int:
+    if device.is_array:
+        raise DeviceError("predict needs scalar fields (one device); arrays are accepted by "
+                          "groups(), or give one value ± its uncertainty")
+    if model not in ("auto", "linear", "nonlinear"):
+        raise DeviceError(f"model must be auto, linear or nonlinear, got {model!r}")
+    n = _check_samples(samples)
+    if n == 1:  # (monte_carlo's own check, made before any solve)
+        raise DeviceError("samples must be >= 2 for an uncertainty estimate")
+    return n
+
+
+def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None = 0) -> dict:
+    """The modelled CPU seconds of :func:`predict_device` (beyond the paper; docs/limits.md),
+    an upper bound computed before any solve.
+
+    The rod's (``model`` nonlinear, or auto where it picks the rod): its resolution ladder
+    (:func:`lamsa.core.rod_cost.resolved_cost`: every N of ``RESOLVED_SEGMENTS`` tried, each
+    with the error estimate and the flight) plus the Monte Carlo (each of its samples, drawn
+    as :func:`monte_carlo` draws them, a :func:`lamsa.core.rod_cost.run_cost` with the flight
+    at its resolution: at most ``ROD_MC_SEGMENTS``), every contact phase to t_max = 5 + 20 tau
+    and every flight to its cap.  The linear model's answers (milliseconds, the Monte Carlo a
+    batch of column solves) are not costed: ``seconds`` is 0 for it.
+
+    Returns ``{"seconds", "model", "ladder_s", "monte_carlo_s", "samples", "segments",
+    "mc_segments", "tau", "tau_max"}``.
+    """
+    from lamsa.core.rod_cost import RESOLVED_SEGMENTS, resolved_cost, run_cost
+
+    samples = _check_request(device, model, samples)
+    groups = device.groups()
+    chosen, _ = _model_choice(device, model, samples, groups, [])
+    tau = float(groups["tau"])
+    out = {"seconds": 0.0, "model": chosen, "ladder_s": 0.0, "monte_carlo_s": 0.0,
+           "samples": 0, "segments": list(RESOLVED_SEGMENTS),
+           "mc_segments": ROD_MC_SEGMENTS, "tau": tau, "tau_max": tau}
+    if chosen != "nonlinear":
+        return out
+    out["ladder_s"] = resolved_cost(tau)
+    n = samples if samples > 0 else (DEFAULT_ROD_SAMPLES if device.has_uncertainty else 0)
+    if n >= 2:
+        over, _ = sample_inputs(device, n, seed)
+        taus = np.broadcast_to(np.asarray(groups_si(**(device.si(over) if over
+                                                        else device.si()))["tau"], float), (n,))
+        # the samples run at min(N of the answer, ROD_MC_SEGMENTS): the dearer of the two
+        # (N = 32 where the ladder stops there)
+        mc_n = [m for m in RESOLVED_SEGMENTS if m <= ROD_MC_SEGMENTS] or [ROD_MC_SEGMENTS]
+        uniq, counts = np.unique(taus, return_counts=True)
+        out["monte_carlo_s"] = float(sum(
+            int(c) * max(run_cost(m, float(t)) for m in mc_n) for t, c in zip(uniq, counts)))
+        out["samples"] = n
+        out["tau_max"] = max(tau, float(np.max(taus)))
+    out["seconds"] = out["ladder_s"] + out["monte_carlo_s"]
+    return out
+
+
+def check_predict_cost(cost: dict, limit: float, name: str = "max_cost") -> None:
+    """Refuse a prediction whose modelled cost (:func:`predict_cost`) exceeds ``limit``
+    [s], with a ValueError (:class:`lamsa.device.DeviceError`) in one line: the estimate,
+    its parts, the limit ``name`` and how to lower the cost or raise the limit."""
+    if cost["seconds"] <= limit:
+        return
+    segs = ", ".join(map(str, cost["segments"]))
+    mc = (f"; the Monte Carlo, {cost['samples']} samples at N <= {cost['mc_segments']}: "
+          f"{cost['monte_carlo_s']:.3g} s" if cost["samples"] else "")
+    hints = "a shorter release (smaller tau)" + (", fewer samples" if cost["samples"] else "")
+    raise DeviceError(
+        f"the non-linear rod's prediction is estimated at up to {cost['seconds']:.3g} s of "
+        f"computing (the resolution ladder N = {segs} at tau = {cost['tau']:.3g}: "
+        f"{cost['ladder_s']:.3g} s{mc}; no lift-off before t_max, the flight to its cap), over "
+        f"the limit {name} {limit:g} s (docs/limits.md); use {hints}, the linear model "
+        f"(--model linear), or raise {name}")
+
+
+def predict_device(device, model: str = "auto", samples: int = 0, seed: int | None = 0,
+                   progress: bool = False, max_cost: float | None = None) -> Prediction:
+    """:meth:`lamsa.device.Device.predict` (beyond the paper, docs/device.md).
+
+    ``max_cost`` [s]: refuse (ValueError) before any solve a prediction whose modelled cost
+    (:func:`predict_cost`, a worst case) exceeds it; None: no bound."""
+    samples = _check_request(device, model, samples)
+    if max_cost is not None:
+        limit = check_real_scalar("max_cost", max_cost)
+        if not limit > 0:
+            raise DeviceError(f"max_cost must be > 0 s, got {max_cost!r}")
+        check_predict_cost(predict_cost(device, model, samples, seed), limit)
+    groups = device.groups()
+    scales = _scales_si(device)
+    K = groups["curvature_length"]
+    warnings = _device_warnings(device, groups)
+    chosen, reason = _model_choice(device, model, samples, groups, warnings)
+    predictions = {}
+    profile = getattr(device, "profile", None)
     predictions["linear"] = linear_answer(groups, scales, device.protocol, profile)
     if chosen == "nonlinear" or (model == "auto" and K < K_CLOSED and chosen == "nonlinear"):
         try:
-            predictions["nonlinear"] = nonlinear_answer(groups, scales, device.protocol)
+            predictions["nonlinear"] = nonlinear_answer(groups, scales, device.protocol,
+                                                        progress=progress)
             nl = predictions["nonlinear"]
             if nl["jumped"] and not nl["resolution_converged"]:
                 rel = max(nl[e] / abs(nl[k]) for k, e in (

@@ -76,6 +76,17 @@ EFFICIENCY_COST_CEILING_S = 86_400.0
 DESIGN_COST_MAX_S = 3_600.0
 #: the most `design --max-cost` may ask for: a week (a rod design of 500 generations)
 DESIGN_COST_CEILING_S = 604_800.0
+#: modelled CPU seconds of a `predict` run on the rod (lamsa.uncertainty.predict_cost: the
+#: resolution ladder N = 32, 64, 128, 256 of resolved_jump, each with its error estimate
+#: and flight, plus the Monte Carlo samples at N <= 64; every contact to t_max and every
+#: flight to its cap): two hours.  The ladder alone is modelled at >= 410 s at any tau (its
+#: N = 256 run ~260 s), so `nonlinear`'s 300 s would refuse every rod prediction; 7 200 s
+#: admits the ladder up to tau ~ 7 and the default rod Monte Carlo (200 samples at N = 64,
+#: ~21 s each modelled) up to tau ~ 1; the fuzz finding (tau = 15.9: 9 480 s modelled,
+#: > 120 s measured unchecked) is refused.  The linear model is not costed (milliseconds)
+PREDICT_COST_MAX_S = 7_200.0
+#: the most `predict --max-cost` may ask for: a week
+PREDICT_COST_CEILING_S = 604_800.0
 #: jump() solves per efficiency curve: 1e6 solves at ~1 ms is a quarter of an hour per curve
 EVALUATIONS_MAX = 1_000_000
 #: log-spaced tau scan points of `boundary`: one column solve each, for every beta

@@ -5,7 +5,8 @@ from __future__ import annotations
 import os
 import sys
 
-from ._common import UserError, add_output, print_json, write_file
+from . import _limits as L
+from ._common import UserError, add_output, print_json, real, write_file
 
 #: flag name (without --) -> device field; every field has a flag of the same name
 FLAG_FIELDS = {
@@ -43,7 +44,14 @@ def register(sub) -> None:
                help="histograms of t_jump, height and efficiency (.png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress output")
-    p.set_defaults(func=run)
+    p.add_argument("--max-cost", type=real(1.0, L.PREDICT_COST_CEILING_S),
+                   default=L.PREDICT_COST_MAX_S, metavar="SECONDS",
+                   help="modelled CPU seconds the non-linear rod's prediction may take, a worst "
+                        "case (every N of its resolution ladder and every Monte Carlo sample "
+                        f"with no lift-off; default {L.PREDICT_COST_MAX_S:g}): a larger run is "
+                        "refused before any solve (docs/limits.md)")
+    # its own progress bars (the rod's resolution ladder, the Monte Carlo), no spinner beside
+    p.set_defaults(func=run, _own_progress=True)
 
 
 def _int(name: str, text, lo: int, hi: int | None = None) -> int:
@@ -99,8 +107,12 @@ def run(args) -> int:
     if args.plot is not None and samples is None and not device.has_uncertainty:
         raise UserError("--plot needs Monte Carlo samples: give --samples N (N >= 2) or an "
                         "input with ±")
+    from lamsa.uncertainty import check_predict_cost, predict_cost
+
     progress = not args.quiet and sys.stderr.isatty()
     try:
+        check_predict_cost(predict_cost(device, args.model, samples or 0, seed),
+                           args.max_cost, name="--max-cost")
         pred = device.predict(model=args.model, samples=samples or 0, seed=seed,
                               progress=progress)
     except DeviceError as exc:

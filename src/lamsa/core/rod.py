@@ -846,9 +846,12 @@ class ResolvedJump:
 
 
 def resolved_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="exponential",
-                  *, rtol: float = 0.01, segments=RESOLVED_SEGMENTS) -> ResolvedJump:
+                  *, rtol: float = 0.01, segments=RESOLVED_SEGMENTS,
+                  callback=None) -> ResolvedJump:
     """The rod at the coarsest N of ``segments`` whose error estimates (T_jump, V, efficiency,
     jump height; :func:`richardson_error`) are all below ``rtol`` relative.  Beyond the paper.
+    ``callback(N)`` is called after each N tried (progress).  Its cost is bounded by
+    :func:`lamsa.core.rod_cost.resolved_cost` (docs/limits.md).
 
     ``converged`` is False when even the finest N misses ``rtol`` (its estimate is returned).
     A run that does not jump at N, N/2 and N/4 alike is accepted at the first N.
@@ -859,6 +862,8 @@ def resolved_jump(K: float, beta: float, tau: float, H: float = 0.0, protocol="e
     for n in segments:
         r = nonlinear_jump(K, beta, tau, H, protocol, int(n), error_estimate=True)
         tried.append(int(n))
+        if callback is not None:
+            callback(int(n))
         err = _errors(r)
         if not r.jumped:
             if not math.isinf(err["t_jump"]):

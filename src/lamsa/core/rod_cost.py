@@ -24,13 +24,16 @@ from .limits import ROD_FLIGHT_STEPS_MAX
 _MIN_THICKNESS = 0.02
 
 __all__ = ["time_step", "contact_steps", "step_cost", "latched_cost", "run_cost",
-           "map_cost", "profile_step_factor"]
+           "map_cost", "profile_step_factor", "resolved_cost", "RESOLVED_SEGMENTS"]
 
 #: the rod's time-step rule (lamsa.core.rod.default_time_step, not imported: numpy): dt =
 #: DT_FRACTION * 0.5 / N^2, capped at tau / STEPS_PER_TAU (tests/test_rod_cost.py checks
 #: both against the rod's own constants)
 DT_FRACTION = 0.4
 STEPS_PER_TAU = 40
+#: the segment counts lamsa.core.rod.resolved_jump may try, coarsest first
+#: (lamsa.core.rod.RESOLVED_SEGMENTS, not imported: numpy; tests/test_rod_cost.py checks)
+RESOLVED_SEGMENTS = (32, 64, 128, 256)
 #: levels of the error estimate (N, N/2, N/4, N/8; lamsa.core.rod.ERROR_LEVELS)
 ERROR_LEVELS = 4
 
@@ -150,3 +153,12 @@ def map_cost(n_k: int, taus, n_segments: int, error_estimate: bool = True) -> fl
     rows = per_row + sum(latched_cost(n_segments // f)
                          for f in _levels(int(n_segments), error_estimate))
     return n_k * rows + LINEAR_PER_TAU_S * len(taus)
+
+
+def resolved_cost(tau: float, segments=RESOLVED_SEGMENTS) -> float:
+    """Modelled CPU seconds of ``lamsa.core.rod.resolved_jump`` (``lamsa predict``'s rod), an
+    upper bound: every N of its resolution ladder ``segments`` tried (it stops at the first
+    whose error estimate is below 1 %, at worst after the last), each a :func:`run_cost`
+    with the flight and the N/2, N/4, N/8 runs of the error estimate.  Beyond the paper
+    (docs/limits.md)."""
+    return sum(run_cost(int(n), tau, error_estimate=True) for n in segments)

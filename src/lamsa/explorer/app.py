@@ -576,6 +576,9 @@ class Explorer:
             bad = True
         try:
             N = C.parse_segments(self.rod_N.value)
+            if self.view is not None and (C.ROD_TAU_RANGE[0] <= self.view.params.tau
+                                          <= C.ROD_TAU_RANGE[1]):
+                C.check_rod_cost(N, self.view.params.tau)  # before the job: at once
             self._error("N", "")
         except C.FieldError as exc:
             self._error("N", str(exc))

@@ -30,7 +30,7 @@ __all__ = [
     "efficiency_view", "rod_view", "to_dataset", "netcdf_bytes", "traces_csv", "figure_bytes",
     "PROTOCOLS", "BETA_RANGE", "TAU_RANGE", "MAX_MODES", "PHASE_COARSE", "PHASE_FINE",
     "SEGMENTS_RANGE", "N_FRAMES", "N_X", "N_T", "device_available", "device_view",
-    "DEVICE_FIELDS", "CUSTOM_MATERIAL",
+    "DEVICE_FIELDS", "CUSTOM_MATERIAL", "check_rod_cost",
 ]
 
 #: release protocols offered (those of ``lamsa jump --protocol``)
@@ -124,6 +124,25 @@ def check_rod_tau(tau: float, protocol: str) -> None:
     if not (lo <= tau <= hi):
         raise FieldError("K", f"the rod needs tau in [{lo:g}, {hi:g}] "
                               f"(docs/limits.md); tau = {tau:g} here")
+
+
+def check_rod_cost(n_segments: int, tau: float) -> float:
+    """The rod run's modelled cost (:func:`lamsa.core.rod_cost.run_cost`: the contact phase
+    to t_max = 5 + 20 tau, no error estimate, the two flight steps of :func:`rod_view`
+    neglected) against ``lamsa nonlinear``'s default ``--max-cost``
+    (ROD_RUN_COST_MAX_S): a larger run is refused naming N (docs/limits.md).  N = 128 at
+    tau = 10 is modelled at 572 s; N <= 64 is admitted over the whole ROD_TAU_RANGE."""
+    from lamsa.cli._limits import ROD_RUN_COST_MAX_S
+    from lamsa.core.rod_cost import run_cost
+
+    est = run_cost(int(n_segments), float(tau), flight=False)
+    if est > ROD_RUN_COST_MAX_S:
+        raise FieldError("N", f"N = {int(n_segments)} at tau = {tau:g}: the run is estimated at "
+                              f"up to {est:.3g} s of computing (no lift-off before t_max), "
+                              f"over the limit {ROD_RUN_COST_MAX_S:g} s (lamsa nonlinear's "
+                              f"--max-cost, docs/limits.md); use fewer segments or a smaller "
+                              f"tau")
+    return est
 
 
 @dataclass(frozen=True)
@@ -339,6 +358,7 @@ def rod_view(K: float, view: JumpView, n_segments: int = 32) -> RodView:
     if p.sign != -1:
         raise FieldError("K", "the non-linear rod is the arch of the paper: curvature sign -1 only")
     check_rod_tau(p.tau, p.protocol)
+    check_rod_cost(n_segments, p.tau)
     dt = default_time_step(n_segments, p.tau)
     # the first flight frame is the state at lift-off; no flight to the apex is integrated
     r = nonlinear_jump(K, p.beta, p.tau, p.H, protocol=p.protocol, n_segments=n_segments,
