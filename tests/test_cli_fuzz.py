@@ -214,9 +214,10 @@ FORCED = {
     # boundary's default 600 modelled s is beyond TIME_LIMIT_S too (a shell model that
     # over-estimates 2-25x, docs/limits.md)
     ("boundary", "max_cost"): (lambda argv: True, st.sampled_from(["1", "10", "40"])),
-    # design's default 1 200 modelled s too (lamsa.designer.design_cost: the rod's flight to
-    # its cap; the linear model at 0.1 s an evaluation, ~7x over)
-    ("design", "max_cost"): (lambda argv: True, st.sampled_from(["1", "20", "100"])),
+    # design's default 3 600 modelled s too (lamsa.designer.design_cost: the rod's flight to
+    # its cap; the linear model 1.4-7x over the CPU: --max-cost 100 admitted a profile design
+    # of 24 s CPU that took > 120 s wall at load 11 with --threads 2)
+    ("design", "max_cost"): (lambda argv: True, st.sampled_from(["1", "10", "30"])),
     ("reproduce", "only"): (lambda argv: True, _FIGURES),
 }
 #: switches always given: ``reproduce`` figures with their coarse grids (the full grids

@@ -361,3 +361,19 @@ def test_cli_design_refuses_a_costly_rod_run_before_any_solve(capsys, monkeypatc
     assert "174 evaluations" in err and len(err.strip().splitlines()) == 1
     assert main(["design", str(EXAMPLES / "pet_strip.toml"), "--max-cost", "0"]) == 2
     assert "--max-cost: 0 is outside the allowed range" in capsys.readouterr().err
+
+
+def test_design_cost_bounds_a_profile_design_near_its_edge(tmp_path):
+    # fuzz finding (issue 17): admitted at 34 modelled s, it took 23.7 s CPU (60 s wall at
+    # load 11, threads 1; > 120 s with --threads 2): jump() near the candidates' jump/no-jump
+    # edge samples R ~1000 times at ~0.33 us per mode, dearer than the 0.1 s fixed
+    from lamsa.designer import design_cost
+
+    toml = tmp_path / "d.toml"
+    toml.write_text('[strip]\nlength = "107.9 mm"\nwidth = "15.41 mm"\nthickness = "0.3333 mm"\n'
+                    'curvature = "0.6212 1/m"\nmodulus = "1.5 GPa"\ndensity = "3085 kg/m^3"\n'
+                    '[latch]\nrelease_time = "2 ms"\nprotocol = "exponential"\n'
+                    '[environment]\ndrag_coefficient = "0.001799 N s/m^2"\n')
+    c = design_cost(Device.from_toml(toml), vary="thickness,radius,curvature_profile",
+                    n_coefficients=1, maxiter=2, figure=True)
+    assert c["model"] == "linear" and c["evaluations"] == 284 and c["seconds"] > 23.7

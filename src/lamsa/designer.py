@@ -891,7 +891,8 @@ def design_evaluations(n_variables: int, maxiter: int, popsize: int) -> int:
     return 1 + (int(maxiter) + 1) * pop + 60 * n + 1 + 2 * n
 
 
-# a design evaluation of the linear model is modelled as one jump() of the reference path
+# a design evaluation of the linear model is modelled as one jump() of the reference path or
+# at a graze, whichever is dearer
 #: (lamsa.core.shell.efficiency_cost.column_cost, method='jump') at the search's rtol:
 #: 0.1 s fixed against 1.4-27 ms CPU measured per evaluation (docs/design.md), an upper bound
 def design_cost(device, objective: str = "jump_height", vary=("thickness", "radius"), *,
@@ -915,7 +916,12 @@ def design_cost(device, objective: str = "jump_height", vary=("thickness", "radi
     import itertools
 
     from lamsa.core import rod_cost
-    from lamsa.core.shell.efficiency_cost import column_cost
+    from lamsa.core.shell.efficiency_cost import (
+        COST_EDGE_JUMP_PER_MODE_S,
+        COST_EDGE_JUMP_S,
+        column_cost,
+        series_modes,
+    )
 
     if isinstance(vary, str):
         vary = tuple(v.strip() for v in vary.split(",") if v.strip())
@@ -956,7 +962,12 @@ def design_cost(device, objective: str = "jump_height", vary=("thickness", "radi
                         for t in taus) if figure else 0.0
     else:
         def one(tau, H, rtol):
-            return column_cost(tau, H, 1, rtol=rtol, method="jump")
+            # jump() samples R ~1000 times at ~0.33 us per mode near a graze (the edge cost
+            # of lamsa boundary): measured 70-90 ms CPU an evaluation at 236 modes, load 11
+            # (a curvature profile near its jump/no-jump edge: fuzz finding), over the
+            # reference path's 0.1 s fixed at larger N
+            return max(column_cost(tau, H, 1, rtol=rtol, method="jump"),
+                       COST_EDGE_JUMP_S + COST_EDGE_JUMP_PER_MODE_S * series_modes(tau, rtol))
         search = max(one(t, H, SEARCH_RTOL) for t, H in zip(taus, Hs))
         final = max(one(t, H, 1e-6) for t, H in zip(taus, Hs)) * 3  # the resolution check
         extra = 0.0
