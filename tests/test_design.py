@@ -377,3 +377,15 @@ def test_design_cost_bounds_a_profile_design_near_its_edge(tmp_path):
     c = design_cost(Device.from_toml(toml), vary="thickness,radius,curvature_profile",
                     n_coefficients=1, maxiter=2, figure=True)
     assert c["model"] == "linear" and c["evaluations"] == 284 and c["seconds"] > 23.7
+
+
+def test_design_cost_of_an_instantaneous_release(tmp_path):
+    # fuzz finding (issue 17): a device with release_time = 0 (the step) made design_cost
+    # divide by zero (exit 1, "a bug in lamsa") before any solve
+    from lamsa.core.shell.efficiency_cost import series_modes
+    from lamsa.designer import design_cost
+
+    assert series_modes(0.0) == series_modes(0.0, modes="paper") == 400001.0
+    dev = Device(**dict(PET, release_time="0 s"))
+    c = design_cost(dev, vary="thickness", maxiter=1, popsize=2)
+    assert c["tau_range"] == (0.0, 0.0) and c["seconds"] > 0

@@ -966,8 +966,10 @@ def design_cost(device, objective: str = "jump_height", vary=("thickness", "radi
             # of lamsa boundary): measured 70-90 ms CPU an evaluation at 236 modes, load 11
             # (a curvature profile near its jump/no-jump edge: fuzz finding), over the
             # reference path's 0.1 s fixed at larger N
-            return max(column_cost(tau, H, 1, rtol=rtol, method="jump"),
-                       COST_EDGE_JUMP_S + COST_EDGE_JUMP_PER_MODE_S * series_modes(tau, rtol))
+            ref = column_cost(tau, H, 1, rtol=rtol, method="jump")  # tau = 0: COST_TAU0_S
+            if tau <= 0:
+                return ref
+            return max(ref, COST_EDGE_JUMP_S + COST_EDGE_JUMP_PER_MODE_S * series_modes(tau, rtol))
         search = max(one(t, H, SEARCH_RTOL) for t, H in zip(taus, Hs))
         final = max(one(t, H, 1e-6) for t, H in zip(taus, Hs)) * 3  # the resolution check
         extra = 0.0

@@ -49,6 +49,8 @@ def series_modes(tau: float, rtol: float = _RTOL, modes="converged") -> float:
         modes = int(modes)
     if isinstance(modes, int) and not isinstance(modes, bool):
         n = float(modes)
+    elif tau <= 0:  # the instantaneous release: no finite count (costed apart, COST_TAU0_S)
+        n = float(SERIES_MODES_MAX)
     elif modes == "paper":
         n = math.ceil(math.sqrt(2.0 / (math.pi * tau)))
     else:
