@@ -188,7 +188,7 @@ SANE = {
 #: modelled s keeps every accepted rod vector inside it (the model over-estimates,
 #: docs/limits.md) and admits the flight of a small rod (N = 4: 3 s, N = 16: 6 s modelled);
 #: 1 s refuses every run with a flight (the cost check itself)
-_ROD_COST = st.sampled_from(["1", "20", "40"])
+_ROD_COST = st.sampled_from(["20", "40", "1"])  # the simplest draw accepts
 
 
 def _figure_names():
@@ -204,7 +204,8 @@ _FIGURES = st.deferred(lambda: st.one_of(
     st.lists(st.sampled_from(_figure_names()), min_size=1, max_size=2).map(",".join),
     JUNK, FLOATS))
 FORCED = {
-    ("phase", "max_cost"): (lambda argv: "nonlinear" in " ".join(argv), _ROD_COST),
+    # the linear grid's default 14 400 modelled s too (tau = 0: ~35 s a beta)
+    ("phase", "max_cost"): (lambda argv: True, st.sampled_from(["20", "40", "100", "1"])),
     ("nonlinear", "max_cost"): (lambda argv: True, _ROD_COST),
     ("animate", "max_cost"): (lambda argv: True, _ROD_COST),
     # predict's default 7 200 modelled s too (lamsa.uncertainty.predict_cost: the rod's whole
@@ -213,7 +214,7 @@ FORCED = {
     ("predict", "max_cost"): (lambda argv: True, _ROD_COST),
     # boundary's default 600 modelled s is beyond TIME_LIMIT_S too (a shell model that
     # over-estimates 2-25x, docs/limits.md)
-    ("boundary", "max_cost"): (lambda argv: True, st.sampled_from(["1", "10", "40"])),
+    ("boundary", "max_cost"): (lambda argv: True, st.sampled_from(["10", "40", "1"])),
     # design's default 3 600 modelled s too (lamsa.designer.design_cost: the rod's flight to
     # its cap; the linear model 1.4-7x over the CPU: --max-cost 100 admitted a profile design
     # of 24 s CPU that took > 120 s wall at load 11 with --threads 2)

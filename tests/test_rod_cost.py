@@ -103,10 +103,17 @@ def test_phase_nonlinear_refuses_a_costly_map(tmp_path, capsys):
                       "--max-cost", "1", "-o", str(out)])
 
 
-def test_phase_max_cost_only_with_the_nonlinear_model(tmp_path, capsys):
+def test_phase_max_cost_of_the_linear_grid(tmp_path, capsys):
+    # --max-cost bounds the linear grid too (issue 17 fuzz finding: `--beta 1e-6:0.1:4 --tau
+    # 0` ran for over 120 s, each tau = 0 point a filtered solve of ~20-35 s a beta): refused
+    # before any work with the estimate (4 x 35 s), a cheap grid accepted under its limit
+    assert main(["phase", "--beta", "1e-6:0.1:4", "--tau", "0", "--damping", "0.03162",
+                 "--max-cost", "100", "-o", str(tmp_path / "p.nc")]) == 2
+    err = capsys.readouterr().err
+    assert "estimated at 140 s" in err and "--max-cost 100 s" in err
+    assert not (tmp_path / "p.nc").exists()
     assert main(["phase", "--beta", "1", "--tau", "1", "--damping", "0", "--max-cost", "5",
-                 "-o", str(tmp_path / "p.nc")]) == 2
-    assert "--max-cost: only with --model nonlinear" in capsys.readouterr().err
+                 "-o", str(tmp_path / "p.nc"), "--quiet"]) == 0
 
 
 def _accepted(argv):

@@ -164,3 +164,65 @@ def test_bad_samples():
         dev.predict(samples=10**9)
     with pytest.raises(DeviceError, match="model"):
         dev.predict(model="quadratic")
+
+
+# -------------------------------------- the linear Monte Carlo's cost bound (issue 17)
+
+def _instantaneous(damping="0.1 ± 0.02"):
+    return Device(length="10 mm", width="2 mm", thickness="0.05 mm",
+                  radius_of_curvature="500 mm", modulus="0.5 GPa", density="900 kg/m^3",
+                  release_time="0 ms", damping=damping)
+
+
+def test_linear_monte_carlo_of_an_instantaneous_release_is_refused_before_any_solve():
+    # fuzz finding: `predict dev.toml` with release_time "0 ms" and damping "0.1 ± 0.02" ran
+    # the default 1000 samples, each distinct H a filtered tau = 0 column solve (~8 s CPU):
+    # hours without a bound (--samples 6 took 56 s CPU).  predict_cost now costs the linear
+    # Monte Carlo, checked before any solve (the nominal answer included)
+    from lamsa.uncertainty import predict_cost
+
+    cost = predict_cost(_instantaneous(), "linear")
+    assert cost["samples"] == 1000 and cost["seconds"] == pytest.approx(35_000)
+    with pytest.raises(DeviceError, match=r"1000 samples of an instantaneous release .* "
+                                          r"estimated at 3.5e\+04 s .* max_cost 7200"):
+        _instantaneous().predict(model="linear", max_cost=7200)
+    with pytest.raises(DeviceError, match="3 samples .* over the limit max_cost 100 s"):
+        _instantaneous().predict(model="linear", samples=3, max_cost=100)
+    # no ±: every draw the same device, one deterministic answer, not costed
+    assert predict_cost(_instantaneous(damping=0.1), "linear", samples=50)["seconds"] == 0
+
+
+def test_linear_monte_carlo_cost_counts_the_distinct_columns():
+    # the model against a separate count: one column per distinct (tau, H) of the draws,
+    # every beta of it at once (column_cost)
+    from lamsa.core.shell.efficiency_cost import column_cost
+    from lamsa.uncertainty import groups_si, linear_monte_carlo_cost, sample_inputs
+
+    dev = _instantaneous()
+    over, _ = sample_inputs(dev, 50, 0)
+    g = groups_si(**dev.si(over))
+    pairs = {(float(t), float(h)) for t, h in zip(np.broadcast_to(g["tau"], (50,)), g["H"])}
+    assert len(pairs) == 50  # H drawn from a normal: all distinct
+    assert linear_monte_carlo_cost(g, "exponential") == pytest.approx(
+        sum(column_cost(t, h, 1) for t, h in pairs))
+    g1 = {k: np.broadcast_to(np.asarray(v, float), (50,)) for k, v in
+          groups_si(**_instantaneous(damping=0.1).si()).items()}
+    assert linear_monte_carlo_cost(g1, "exponential") == pytest.approx(
+        column_cost(0.0, 0.1, 50))
+
+
+def test_predict_max_cost_refuses_the_linear_monte_carlo(tmp_path, capsys):
+    # the command line: one line, before any solve
+    from lamsa.cli import main
+
+    dev = tmp_path / "d.toml"
+    dev.write_text('[strip]\nlength = "10 mm"\nwidth = "2 mm"\nthickness = "0.05 mm"\n'
+                   'radius_of_curvature = "500 mm"\nmodulus = "0.5 GPa"\n'
+                   'density = "900 kg/m^3"\n[latch]\nrelease_time = "0 ms"\n'
+                   '[environment]\ndamping = "0.1 ± 0.02"\n')
+    assert main(["predict", str(dev), "--model", "linear", "--samples", "3",
+                 "--max-cost", "100"]) == 2
+    err = capsys.readouterr().err
+    assert "estimated at 105 s" in err and "--max-cost" in err and len(err.splitlines()) == 1
+    assert main(["predict", str(dev), "--model", "linear"]) == 2  # 1000 samples, 7 200 s
+    assert "3.5e+04 s" in capsys.readouterr().err

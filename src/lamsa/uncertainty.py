@@ -29,7 +29,8 @@ from lamsa.device import (
     linear_theory_error,
 )
 
-__all__ = ["predict_device", "predict_cost", "check_predict_cost", "linear_answer", "nonlinear_answer", "sample_inputs",
+__all__ = ["predict_device", "predict_cost", "check_predict_cost", "linear_monte_carlo_cost",
+           "linear_answer", "nonlinear_answer", "sample_inputs",
            "monte_carlo", "summarise", "OUTPUT_KEYS", "PEAK_POWER_POINTS"]
 
 #: SI outputs summarised by the Monte Carlo (the top-level keys of the prediction)
@@ -288,8 +289,9 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
     with the error estimate and the flight) plus the Monte Carlo (each of its samples, drawn
     as :func:`monte_carlo` draws them, a :func:`lamsa.core.rod_cost.run_cost` with the flight
     at its resolution: at most ``ROD_MC_SEGMENTS``), every contact phase to t_max = 5 + 20 tau
-    and every flight to its cap.  The linear model's answers (milliseconds, the Monte Carlo a
-    batch of column solves) are not costed: ``seconds`` is 0 for it.
+    and every flight to its cap.  The linear model's answer (milliseconds) is not costed;
+    its Monte Carlo is (:func:`linear_monte_carlo_cost`: a column solve per distinct (tau, H),
+    each ~35 s modelled at tau = 0).
 
     Returns ``{"seconds", "model", "ladder_s", "monte_carlo_s", "samples", "segments",
     "mc_segments", "tau", "tau_max"}``.
@@ -304,6 +306,19 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
            "samples": 0, "segments": list(RESOLVED_SEGMENTS),
            "mc_segments": ROD_MC_SEGMENTS, "tau": tau, "tau_max": tau}
     if chosen != "nonlinear":
+        # the linear Monte Carlo: a column solve per distinct (tau, H) of the draws; at
+        # tau = 0 each a filtered series of ~8 s CPU (fuzz finding, issue 17: 1000 default
+        # samples of an uncertain damping ran for hours).  One device without ± drawn n times
+        # is one deterministic answer (monte_carlo), not costed
+        n = samples if samples > 0 else (DEFAULT_SAMPLES if device.has_uncertainty else 0)
+        if n >= 2 and device.has_uncertainty:
+            over, _ = sample_inputs(device, n, seed)
+            g = groups_si(**(device.si(over) if over else device.si()))
+            g = {k: np.broadcast_to(np.asarray(v, float), (n,)) for k, v in g.items()}
+            out["monte_carlo_s"] = linear_monte_carlo_cost(g, device.protocol)
+            out["samples"] = n
+            out["tau_max"] = max(tau, float(np.max(g["tau"])))
+            out["seconds"] = out["monte_carlo_s"]
         return out
     out["ladder_s"] = resolved_cost(tau)
     n = samples if samples > 0 else (DEFAULT_ROD_SAMPLES if device.has_uncertainty else 0)
@@ -323,12 +338,39 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
     return out
 
 
+def linear_monte_carlo_cost(g: dict, protocol: str) -> float:
+    """Modelled CPU seconds of the linear Monte Carlo of sampled groups ``g`` (arrays of
+    beta, tau, H): one column per distinct (tau, H), every beta of it at once
+    (``efficiency_cost.column_cost``, the solver of :func:`_linear_batch`); other
+    protocols one ``jump_protocol`` per distinct point.  Beyond the paper (docs/limits.md)."""
+    from lamsa.core.shell.efficiency_cost import column_cost
+
+    beta, tau, H = (np.ravel(a) for a in np.broadcast_arrays(
+        *(np.asarray(g[k], float) for k in ("beta", "tau", "H"))))
+    if protocol == "step":
+        tau = np.zeros_like(tau)
+    if protocol not in ("exponential", "step"):
+        pts = np.unique(np.stack([beta, tau, H], axis=1), axis=0)
+        return float(sum(column_cost(float(t), float(h), 1, method="jump")
+                         for _, t, h in pts))
+    keys, counts = np.unique(np.stack([tau, H], axis=1), axis=0, return_counts=True)
+    return float(sum(column_cost(float(t), float(h), int(c))
+                     for (t, h), c in zip(keys, counts)))
+
+
 def check_predict_cost(cost: dict, limit: float, name: str = "max_cost") -> None:
     """Refuse a prediction whose modelled cost (:func:`predict_cost`) exceeds ``limit``
     [s], with a ValueError (:class:`lamsa.device.DeviceError`) in one line: the estimate,
     its parts, the limit ``name`` and how to lower the cost or raise the limit."""
     if cost["seconds"] <= limit:
         return
+    if cost["model"] != "nonlinear":
+        what = (" of an instantaneous release (tau = 0: each distinct damping a filtered "
+                "column solve)" if cost["tau_max"] == 0.0 else "")
+        raise DeviceError(
+            f"samples: the linear Monte Carlo of {cost['samples']} samples{what} is estimated "
+            f"at {cost['seconds']:.3g} s of computing, over the limit {name} {limit:g} s "
+            f"(docs/limits.md); use fewer samples, or raise {name}")
     segs = ", ".join(map(str, cost["segments"]))
     mc = (f"; the Monte Carlo, {cost['samples']} samples at N <= {cost['mc_segments']}: "
           f"{cost['monte_carlo_s']:.3g} s" if cost["samples"] else "")

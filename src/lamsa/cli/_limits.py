@@ -47,6 +47,11 @@ DAMPING_VALUES_MAX = 1_000
 #: bytes of memory per grid point of a phase sweep: 8 float64 / bool result variables held
 #: twice (the dataset and the chunk being assembled) plus the netCDF encoding buffer
 PHASE_BYTES_PER_POINT = 160
+#: modelled CPU seconds of a linear `lamsa phase` grid (one column solve per (tau, H), all betas
+#: at once; lamsa.core.shell.efficiency_cost.column_cost): 4 h, as the non-linear map's.  A
+#: 512 x 512 slice is ~5 s modelled; tau = 0 costs ~35 s a beta (the filtered series) and an
+#: over-damped H ~0.05 s a point, which the points and memory limits alone did not bound
+PHASE_COST_MAX_S = 14_400.0
 #: efficiency curves (beta values x H values) in one call: each is a refined curve of up to
 #: --max-evaluations solves
 EFFICIENCY_CURVES_MAX = 1_000

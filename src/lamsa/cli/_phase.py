@@ -91,10 +91,11 @@ def register(sub) -> None:
                         "127.0.0.1:8787); off unless given")
     p.add_argument("--max-cost", type=real(1.0, L.NONLINEAR_MAP_COST_CEILING_S), default=None,
                    metavar="SECONDS",
-                   help="--model nonlinear: modelled CPU seconds the map may take, a worst "
-                        "case with no point lifting off (default "
-                        f"{L.NONLINEAR_MAP_COST_MAX_S:g}, at most "
-                        f"{L.NONLINEAR_MAP_COST_CEILING_S:g}): a larger map is refused "
+                   help="modelled CPU seconds the grid may take (default "
+                        f"{L.PHASE_COST_MAX_S:g} for the linear shell, one column solve per "
+                        "(tau, H); --model nonlinear: a worst case with no point lifting "
+                        f"off, default {L.NONLINEAR_MAP_COST_MAX_S:g}; at most "
+                        f"{L.NONLINEAR_MAP_COST_CEILING_S:g}): a larger grid is refused "
                         "before any work (docs/limits.md)")
     add_max_memory(p)
     p.set_defaults(func=run, _validate=validate, _own_progress=True)
@@ -118,14 +119,43 @@ def validate(args) -> None:
     if args.model == "nonlinear":
         validate_nonlinear(args)
         return
-    for flag, value in (("--curvature", args.curvature), ("--segments", args.segments),
-                        ("--max-cost", args.max_cost)):
+    for flag, value in (("--curvature", args.curvature), ("--segments", args.segments)):
         if value is not None:
             raise UserError(f"{flag}: only with --model nonlinear")
     if args.no_error_estimate:
         raise UserError("--no-error-estimate: only with --model nonlinear")
     n = axis_size(args.beta) * axis_size(args.tau) * axis_size(args.damping)
     check_memory(f"a phase grid of {n} points", n * L.PHASE_BYTES_PER_POINT, args.max_memory)
+    check_grid_cost(args)
+
+
+def check_grid_cost(args) -> None:
+    """The linear grid's modelled cost (one column solve per (tau, H), every beta at once;
+    lamsa.core.shell.efficiency_cost.column_cost) against --max-cost (pure Python, before
+    any import).  Fuzz finding (issue 17): `--beta 1e-6:0.1:4 --tau 0` ran for over 120 s
+    with no bound, each tau = 0 point a filtered solve of ~20-35 s a beta."""
+    from lamsa.core.shell.efficiency_cost import column_cost  # pure Python
+
+    from ._efficiency import axis_values
+
+    n_beta = axis_size(args.beta)
+    Hs = axis_values(args.damping)
+    over = sum(1 for h in Hs if h * h / 4.0 >= 3.141592653589793**4)
+    h_under, h_over = 0.0, 2.0 * 3.141592653589793**2
+    est = 0.0
+    for tau in axis_values(args.tau):  # <= 1e5 values: the H are counted, not looped
+        if tau <= 0:
+            est += len(Hs) * column_cost(0.0, 0.0, n_beta)
+            continue
+        est += (len(Hs) - over) * column_cost(tau, h_under, n_beta, args.rtol,
+                                              modes=args.modes)
+        est += over * column_cost(tau, h_over, n_beta, args.rtol, modes=args.modes)
+    limit = L.PHASE_COST_MAX_S if args.max_cost is None else args.max_cost
+    if est > limit:
+        raise UserError(f"--beta x --tau x --damping: the grid is estimated at {est:.3g} s of "
+                        f"computing, over the limit --max-cost {limit:g} s (docs/limits.md); "
+                        f"use fewer points (tau = 0 costs ~35 s a beta, an over-damped H "
+                        f"~0.05 s a point), or raise --max-cost")
 
 
 def validate_nonlinear(args) -> None:
