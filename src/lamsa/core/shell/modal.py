@@ -186,17 +186,21 @@ class ModalSeries:
         # every over-damped mode (n^2 pi^2 <= H/2) is always included: its particular part is
         # not separated from its homogeneous part (they diverge separately at resonance)
         n_top = max(self.n_max, int(math.sqrt(0.5 * p.H) / math.pi) + 1)
-        n = np.arange(1, n_top + 1, 2, dtype=float)  # odd modes only: sin(n pi/2) = +-1
+        # odd modes only: sin(n pi/2) = +-1
+        n, s, lam, c0, wv0 = _odd_modes(1, n_top)
         self.n = n
-        s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi/2)
         self._sin = s
-        self._lam = (n * math.pi) ** 4
+        self._lam = lam
         # optional smooth spectral filter exp(-(n/N)^p) (beyond the paper): used for tau = 0,
         # where the sharply truncated, conditionally convergent series shows Gibbs-like overshoot
-        self._sigma = (
-            np.exp(-((n / self.n_max) ** self.filter_order)) if self.filter_order else np.ones_like(n)
-        )
-        self._c = 2.0 * s / (n * math.pi) * self._sigma
+        if self.filter_order:
+            self._sigma = np.exp(-((n / self.n_max) ** self.filter_order))
+            self._c = 2.0 * s / (n * math.pi) * self._sigma
+            self._wv0 = None
+        else:
+            self._sigma = np.ones_like(n)
+            self._c = c0  # 2 s/(n pi) (times sigma = 1: the same values)
+            self._wv0 = wv0  # 4 s/(n pi lambda), :meth:`_wV`
         w2 = self._lam - 0.25 * p.H**2
         under = w2 > 0
         self._under = under
@@ -226,6 +230,8 @@ class ModalSeries:
 
     def _wV(self):
         """Weights of g_n' in V: 4 sin(n pi/2)/(n pi lambda_n)."""
+        if self._wv0 is not None:  # no filter (sigma = 1): the cached, equal values
+            return self._wv0
         return 4.0 * self._sin / (self.n * math.pi * self._lam) * self._sigma
 
     # ----------------------------------------------------------------- release
@@ -570,13 +576,48 @@ def _quasi_static_sums(p: ShellParameters, n_last: float, c, a, wV) -> tuple[flo
     M = int(max(4 * n_last, min(m_alt + 2, 40001)))
     first = int(n_last) + 2
     if M >= first:
-        n = np.arange(first, M + 1, 2, dtype=float)
-        s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)
-        lam = (n * math.pi) ** 4
+        n, s, lam, c, wv = _odd_modes(first, M)
         an = (1.0 - p.H * p.tau) / (1.0 - p.H * p.tau + lam * p.tau**2)
-        Kc -= float(np.sum(2.0 * s / (n * math.pi) * an))
-        Wc -= float(np.sum(4.0 * s / (n * math.pi * lam) * an))
+        Kc -= float(np.sum(c * an))  # c = 2 s/(n pi), wv = 4 s/(n pi lambda)
+        Wc -= float(np.sum(wv * an))
     return Kc, Wc
+
+
+#: odd modes n < 2 _ODD_CACHE_MAX whose arrays :func:`_odd_modes` keeps (5 arrays of this
+#: many doubles: 2.6 MB); beyond, they are computed afresh
+_ODD_CACHE_MAX = 1 << 16
+_ODD_CACHE: tuple = ()
+
+
+def _odd_modes(first: int, last: int):
+    """(n, sin(n pi/2), lambda_n = (n pi)^4, 2 sin(n pi/2)/(n pi), 4 sin(n pi/2)/(n pi lambda_n))
+    for the odd n in [first, last] (``first`` odd; read-only views).
+
+    Beyond the paper (issue 20, speed): the phase sweep builds a series per tau column, and
+    these tau-independent arrays were the larger part of it.  They are computed once for
+    every odd n below 2 _ODD_CACHE_MAX with exactly the element-wise expressions used
+    before (so every value is the same, bit for bit: tests/test_modal.py) and sliced.
+    """
+    global _ODD_CACHE
+    k0 = (first - 1) // 2
+    k1 = (last - 1) // 2 + 1 if last >= first else k0
+    if k1 > _ODD_CACHE_MAX:
+        return _odd_mode_arrays(np.arange(first, last + 1, 2, dtype=float))
+    cache = _ODD_CACHE
+    if not cache or cache[0].size < k1:
+        size = min(_ODD_CACHE_MAX, max(k1, 2 * (cache[0].size if cache else 0), 1024))
+        cache = _odd_mode_arrays(np.arange(1, 2 * size, 2, dtype=float))
+        for a in cache:
+            a.setflags(write=False)
+        _ODD_CACHE = cache  # one assignment: threads see the old or the new tuple
+    return tuple(a[k0:k1] for a in cache)
+
+
+def _odd_mode_arrays(n: np.ndarray):
+    """The arrays of :func:`_odd_modes` for the odd modes ``n``."""
+    s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi/2)
+    lam = (n * math.pi) ** 4
+    return n, s, lam, 2.0 * s / (n * math.pi), 4.0 * s / (n * math.pi * lam)
 
 
 def _chunk_eval(flat, func, shape, budget: int = 1 << 22):

@@ -235,14 +235,19 @@ def _commit(wr, wi, rr, ri, om, H, cut, ylo, yplo):
     return y, -0.5 * H * y - yo
 
 
+#: levels per factor e of the step (the guess of :func:`_level_at_most`)
+_LEVELS_PER_E = LEVEL_SPLIT / math.log(2.0)
+
+
 @njit(cache=True, error_model="numpy")
 def _level_at_most(hj, w):
     """Index of the largest tabulated step <= w (the smallest step if none)."""
     n = hj.shape[0]
     if w >= hj[0]:
         return 0
-    # hj is decreasing geometrically: direct index then fix up
-    k = int(math.log(hj[0] / w) / math.log(hj[0] / hj[1]))
+    # hj is decreasing geometrically (ratio 2^(1/LEVEL_SPLIT)): direct index, then fix
+    # up (the loops make the answer exact whatever the guess)
+    k = int(math.log(hj[0] / w) * _LEVELS_PER_E)
     k = min(max(k, 0), n - 1)
     while k < n - 1 and hj[k] > w:
         k += 1
@@ -290,16 +295,32 @@ def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
         yl = Kp * f + ylo[k]
         ypl = -Kp * f * inv_tau + yplo[k]
         G = yl - ea * ahigh[k] - eps - lam
-        if G > 0.0:
+        if G > 0.0 and not _below(G, ypl, M2, best):
             w = _quad_width(G, ypl, M2)
             if w > best:
                 best = w
         G = G2
-        if G > 0.0:
-            w = _quad_width(G, ypl - ea * lhigh[k], M2)
+        b1 = ypl - ea * lhigh[k]
+        if G > 0.0 and not _below(G, b1, M2, best):
+            w = _quad_width(G, b1, M2)
             if w > best:
                 best = w
     return best
+
+
+@njit(cache=True, fastmath=_FM, error_model="numpy")
+def _below(G, b1, M2, best):
+    """Is :func:`_quad_width` (G, b1, M2) proven below ``best`` without its square root?
+
+    For b1 < 0 the width 2G/(disc - b1), disc = sqrt(b1^2 + 2 M2 G) >= max(-b1,
+    sqrt(2 M2 G)), is at most G/(-b1) and at most sqrt(2G/M2); the relative margin 1e-9
+    exceeds any rounding of either test or of the width itself, so a candidate skipped
+    here could not have raised the maximum: :func:`_clear_width` returns the same value
+    (issue 20: the splits' square roots were a fifth of the march on few-mode columns)."""
+    if best <= 0.0 or b1 >= 0.0:
+        return False
+    g = G * (1.0 + 1e-9)
+    return g <= best * (-b1) or 2.0 * g <= best * best * M2
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -465,6 +486,44 @@ def march(
 
 
 # ----------------------------------------------------------------------------- driver
+@njit(cache=True, nogil=True)
+def _family_results(idx, q, st, tr, te, vel, mloc, msmp, no_jump, F0, E0, jumped, t_jump,
+                    t_err, eff, vto, margin, certified, fallback):
+    """Scatter one sign family's march results into the column's arrays (positions ``idx``).
+
+    Per threshold k: a root (status 1) gives the lift-off, V = F0 vel, the efficiency
+    100 V^2/(2 E0), the margin |F0| (q + smallest local minimum before it) (nan if none)
+    and certified = (bracket <= 1e-4 max(T, 1e-3)), else a fallback; a certified no-jump
+    gives margin |F0| (q + smallest sample), certified; a near-graze (status 2) a
+    fallback; the rest (undetermined) the margin of the smallest sample.  Element by
+    element the same IEEE operations as the numpy expressions it replaces (issue 20: one
+    call instead of ~25 array operations holding the GIL), so the values are identical.
+    """
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        if st[k] == ST_ROOT:
+            jumped[i] = True
+            t_jump[i] = tr[k]
+            t_err[i] = te[k]
+            V = F0[i] * vel[k]
+            vto[i] = V
+            eff[i] = 100.0 * 0.5 * V * V / E0[i]
+            if math.isfinite(mloc[k]):
+                margin[i] = abs(F0[i]) * (q[k] + mloc[k])
+            else:
+                margin[i] = math.nan
+            certified[i] = te[k] <= 1e-4 * max(tr[k], 1e-3)
+            if not certified[i]:
+                fallback[i] = True
+        elif no_jump[k]:
+            margin[i] = abs(F0[i]) * (q[k] + msmp[k])
+            certified[i] = True
+        elif st[k] == ST_UNCERTAIN:
+            fallback[i] = True
+        else:  # undetermined: no lift-off found, none excluded
+            margin[i] = abs(F0[i]) * (q[k] + msmp[k])
+
+
 def _family_arrays(series, sigma):
     """Y = sigma S = K' f + Re sum A_n z_n with the sign folded in (A = sigma c (a - i b/omega),
     K' = sigma (1/2 - sum_{all n} c a)), the exponents s, and V/F0 = f' Wv + Re sum Eq_n A_n z_n."""
@@ -499,8 +558,9 @@ def _split_bounds(A, s):
     cut.append(nm)
     cut = np.array(cut, dtype=np.int64)
     a = np.abs(A)
-    a1 = a * np.abs(s)
-    a2 = a1 * np.abs(s)
+    abs_s = np.abs(s)
+    a1 = a * abs_s
+    a2 = a1 * abs_s
     ca = np.concatenate(([0.0], np.cumsum(a)))
     c1 = np.concatenate(([0.0], np.cumsum(a1)))
     c2 = np.concatenate(([0.0], np.cumsum(a2)))
@@ -882,28 +942,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
                     # H = 0: S = K' f + Q0 is periodic once f has decayed, so marching
                     # on cannot change the answer: the rest is undetermined
                     break
-            root = st == ST_ROOT
-            nj = ~root & no_jump
-            unc = ~root & ~nj & (st == ST_UNCERTAIN)
-            rest = ~root & ~nj & ~unc  # undetermined: no lift-off found, none excluded
-            i = idx[root]
-            jumped[i] = True
-            t_jump[i] = tr[root]
-            t_err[i] = te[root]
-            V = F0[i] * vel[root]
-            vto[i] = V
-            eff[i] = 100.0 * 0.5 * V * V / E0[i]
-            with np.errstate(invalid="ignore"):
-                margin[i] = np.where(np.isfinite(mloc[root]), np.abs(F0[i]) * (q[root] + mloc[root]),
-                                     np.nan)
-            certified[i] = te[root] <= 1e-4 * np.maximum(tr[root], 1e-3)
-            i = idx[nj]
-            margin[i] = np.abs(F0[i]) * (q[nj] + msmp[nj])
-            certified[i] = True
-            fallback[idx[unc]] = True
-            i = idx[rest]
-            margin[i] = np.abs(F0[i]) * (q[rest] + msmp[rest])
-            fallback[idx[(st == ST_ROOT) & ~certified[idx]]] = True
+            _family_results(idx, q, st, tr, te, vel, mloc, msmp, no_jump, F0, E0, jumped,
+                            t_jump, t_err, eff, vto, margin, certified, fallback)
     redo = np.flatnonzero(fallback)
     retry = _retry if not (tau == 0 or over) and policy == "converged" else ()
     for factor in retry:
