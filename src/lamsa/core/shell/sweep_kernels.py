@@ -290,7 +290,9 @@ def _clear_width(ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam, ylo, yplo,
     best = 0.0
     fK = abs(Kp) * f
     G2 = ya - eps - lam
-    for k in range(ylo.shape[0]):
+    # from the last split down: the widest bound is usually one of the last (few high
+    # modes), and the others are then rejected by _below without a square root
+    for k in range(ylo.shape[0] - 1, -1, -1):
         M2 = fK * inv_tau * inv_tau + ea * m2low[k]
         yl = Kp * f + ylo[k]
         ypl = -Kp * f * inv_tau + yplo[k]
