@@ -126,6 +126,8 @@ def check_real_scalar(name: str, value) -> float:
     Refuses strings, bools and arrays (a 0-d numpy array is accepted as a scalar),
     naming the parameter; NaN is refused with ``ValueError``.
     """
+    if type(value) is float and value == value:  # the common case, without the ABC checks
+        return value
     if isinstance(value, bool) or type(value).__name__ == "bool_":
         raise ParameterTypeError(f"{name} must be a real number, got the bool {value!r}")
     if isinstance(value, (str, bytes)):
@@ -177,14 +179,14 @@ def _sign_first(name: str, value, lo: float, hi: float, positive: bool) -> float
     v = check_real_scalar(name, value)
     if math.isinf(v):
         raise ValueError(f"{name} must be a finite real number, got {value!r}")
-    rng = f"[{_fmt(lo)}, {_fmt(hi)}]"
+    if (v > 0) if positive else (v >= 0):
+        return v
+    rng = f"[{_fmt(lo)}, {_fmt(hi)}]"  # formatted only for the message
     if not positive and lo > 0:
         rng = "0 or " + rng
-    if positive and not v > 0:
+    if positive:
         raise ValueError(f"{name} must be > 0 (allowed range: {rng}), got {value!r}")
-    if not positive and not v >= 0:
-        raise ValueError(f"{name} must be >= 0 (allowed range: {rng}), got {value!r}")
-    return v
+    raise ValueError(f"{name} must be >= 0 (allowed range: {rng}), got {value!r}")
 
 
 def check_shell_groups(beta, tau, H) -> tuple[float, float, float]:

@@ -187,8 +187,10 @@ class ModalSeries:
         # not separated from its homogeneous part (they diverge separately at resonance)
         n_top = max(self.n_max, int(math.sqrt(0.5 * p.H) / math.pi) + 1)
         # odd modes only: sin(n pi/2) = +-1
-        n, s, lam, c0, wv0 = _odd_modes(1, n_top)
+        n, s, lam, c0, wv0, om2 = _odd_modes(1, n_top)
         self.n = n
+        self._om2 = om2  # (n pi)^2, the frequencies of Q0
+        self._q0_lip = None
         self._sin = s
         self._lam = lam
         # optional smooth spectral filter exp(-(n/N)^p) (beyond the paper): used for tau = 0,
@@ -204,29 +206,42 @@ class ModalSeries:
         w2 = self._lam - 0.25 * p.H**2
         under = w2 > 0
         self._under = under
-        self._w = np.sqrt(np.where(under, w2, 0.0))
         tau, H = p.tau, p.H
-        if tau > 0:
-            D = 1.0 - H * tau + self._lam * tau * tau
-            Du = np.where(under, D, 1.0)
-            self._a = np.where(under, (1.0 - H * tau) / Du, 0.0)
-            self._b = np.where(under, self._lam * tau / Du + 0.5 * H * self._a, 0.0)
+        if w2[0] > 0:  # every mode under-damped (w2 grows with n): the same values as below
+            self._w = np.sqrt(w2)
+            if tau > 0:
+                D = 1.0 - H * tau + self._lam * tau * tau
+                self._a = (1.0 - H * tau) / D
+                self._b = self._lam * tau / D + 0.5 * H * self._a
+            else:
+                self._a = np.ones_like(n)
+                self._b = np.full_like(n, 0.5 * H)
+            self._over = []
+            self._iu = np.arange(n.size)
+            c_u, a_u, wv_u = self._c, self._a, self._wV()
         else:
-            self._a = np.where(under, 1.0, 0.0)
-            self._b = np.where(under, 0.5 * H, 0.0)
-        self._over = [
-            _Overdamped(int(k), -0.5 * H + math.sqrt(-w2[k]), -0.5 * H - math.sqrt(-w2[k]))
-            for k in np.flatnonzero(~under)
-        ]
-        # split the under-damped modes for speed
-        self._iu = np.flatnonzero(under)
+            self._w = np.sqrt(np.where(under, w2, 0.0))
+            if tau > 0:
+                D = 1.0 - H * tau + self._lam * tau * tau
+                Du = np.where(under, D, 1.0)
+                self._a = np.where(under, (1.0 - H * tau) / Du, 0.0)
+                self._b = np.where(under, self._lam * tau / Du + 0.5 * H * self._a, 0.0)
+            else:
+                self._a = np.where(under, 1.0, 0.0)
+                self._b = np.where(under, 0.5 * H, 0.0)
+            self._over = [
+                _Overdamped(int(k), -0.5 * H + math.sqrt(-w2[k]), -0.5 * H - math.sqrt(-w2[k]))
+                for k in np.flatnonzero(~under)
+            ]
+            # split the under-damped modes for speed
+            self._iu = np.flatnonzero(under)
+            c_u, a_u, wv_u = self._c[under], self._a[under], self._wV()[under]
         self._lip_consts = None
         self._tail_cache = None
         self._transient_sums = None
         # quasi-static (particular) part summed over ALL modes, as the paper's closed-form
         # y-term does: S = f K_c + sum_{n <= N} c_n hom_n, V = F0 (f' W_c + sum w_n hom_n')
-        self._Kc, self._Wc = _quasi_static_sums(p, n[-1], self._c[under], self._a[under],
-                                                self._wV()[under])
+        self._Kc, self._Wc = _quasi_static_sums(p, n[-1], c_u, a_u, wv_u)
 
     def _wV(self):
         """Weights of g_n' in V: 4 sin(n pi/2)/(n pi lambda_n)."""
@@ -438,7 +453,10 @@ class ModalSeries:
     def _transient_pair(self):
         """(sum |c_n a_n|, sum |c_n| (|a_n| + |b_n|/omega_n)) over the under-damped modes (cached)."""
         if self._transient_sums is None:  # they do not depend on T
-            iu, a, b, w, c, sw = self._under_amplitudes()
+            if self._iu.size == self.n.size:  # all under-damped: the same values, no copies
+                a, b, w, c = self._a, self._b, self._w, self._c
+            else:
+                iu, a, b, w, c, sw = self._under_amplitudes()
             self._transient_sums = (float(np.sum(np.abs(c * a))),
                                     float(np.sum(np.abs(c) * (np.abs(a) + np.abs(b) / w))))
         return self._transient_sums
@@ -515,7 +533,7 @@ class ModalSeries:
         if self._over or self.params.tau == 0:
             raise ValueError("periodic split needs tau > 0 and no over-damped mode")
         a, b, w, c = self._a, self._b, self._w, self._c
-        Om = (self.n * math.pi) ** 2
+        Om = self._om2  # (n pi)^2
         Kp = self._Kc
         d1 = float(np.sum(np.abs(c) * (np.abs(a) + np.abs(b) / w) * np.abs(w - Om)))
         d0 = float(np.sum(np.abs(c * b) * np.abs(1.0 / w - 1.0 / Om)))
@@ -554,8 +572,10 @@ class ModalSeries:
         return np.append(q, q[0])
 
     def Q0_lipschitz(self) -> float:
-        Om = (self.n * math.pi) ** 2
-        return float(np.sum(np.abs(self._c) * (np.abs(self._a) * Om + np.abs(self._b))))
+        if self._q0_lip is None:  # cached: it does not depend on T
+            Om = self._om2  # (n pi)^2
+            self._q0_lip = float(np.sum(np.abs(self._c) * (np.abs(self._a) * Om + np.abs(self._b))))
+        return self._q0_lip
 
 
 def _quasi_static_sums(p: ShellParameters, n_last: float, c, a, wV) -> tuple[float, float]:
@@ -569,29 +589,29 @@ def _quasi_static_sums(p: ShellParameters, n_last: float, c, a, wV) -> tuple[flo
     """
     if p.tau == 0:
         return 0.0, 0.0  # f = 0 for T >= 0
-    Kc = 0.5 - float(np.sum(c * a))
-    Wc = 5.0 / 384.0 - float(np.sum(wV * a))
+    Kc = 0.5 - float((c * a).sum())  # ndarray.sum: np.sum's add.reduce, without its dispatch
+    Wc = 5.0 / 384.0 - float((wV * a).sum())
     q = abs(1.0 - p.H * p.tau)
     m_alt = (2.0 * q / (math.pi**5 * p.tau**2 * 1e-17)) ** 0.2 if q > 0 else 0.0
     M = int(max(4 * n_last, min(m_alt + 2, 40001)))
     first = int(n_last) + 2
     if M >= first:
-        n, s, lam, c, wv = _odd_modes(first, M)
+        n, s, lam, c, wv, _ = _odd_modes(first, M)
         an = (1.0 - p.H * p.tau) / (1.0 - p.H * p.tau + lam * p.tau**2)
-        Kc -= float(np.sum(c * an))  # c = 2 s/(n pi), wv = 4 s/(n pi lambda)
-        Wc -= float(np.sum(wv * an))
+        Kc -= float((c * an).sum())  # c = 2 s/(n pi), wv = 4 s/(n pi lambda)
+        Wc -= float((wv * an).sum())
     return Kc, Wc
 
 
-#: odd modes n < 2 _ODD_CACHE_MAX whose arrays :func:`_odd_modes` keeps (5 arrays of this
-#: many doubles: 2.6 MB); beyond, they are computed afresh
+#: odd modes n < 2 _ODD_CACHE_MAX whose arrays :func:`_odd_modes` keeps (6 arrays of this
+#: many doubles: 3.1 MB); beyond, they are computed afresh
 _ODD_CACHE_MAX = 1 << 16
 _ODD_CACHE: tuple = ()
 
 
 def _odd_modes(first: int, last: int):
-    """(n, sin(n pi/2), lambda_n = (n pi)^4, 2 sin(n pi/2)/(n pi), 4 sin(n pi/2)/(n pi lambda_n))
-    for the odd n in [first, last] (``first`` odd; read-only views).
+    """(n, sin(n pi/2), lambda_n = (n pi)^4, 2 sin(n pi/2)/(n pi), 4 sin(n pi/2)/(n pi lambda_n),
+    (n pi)^2) for the odd n in [first, last] (``first`` odd; read-only views).
 
     Beyond the paper (issue 20, speed): the phase sweep builds a series per tau column, and
     these tau-independent arrays were the larger part of it.  They are computed once for
@@ -617,7 +637,7 @@ def _odd_mode_arrays(n: np.ndarray):
     """The arrays of :func:`_odd_modes` for the odd modes ``n``."""
     s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)  # sin(n pi/2)
     lam = (n * math.pi) ** 4
-    return n, s, lam, 2.0 * s / (n * math.pi), 4.0 * s / (n * math.pi * lam)
+    return n, s, lam, 2.0 * s / (n * math.pi), 4.0 * s / (n * math.pi * lam), (n * math.pi) ** 2
 
 
 def _chunk_eval(flat, func, shape, budget: int = 1 << 22):

@@ -129,6 +129,10 @@ class StepTable:
     RR: np.ndarray
     RI: np.ndarray
     have: np.ndarray
+    #: the exponents s_n = -H/2 + i omega_n and |s_n| (the same expressions as
+    #: :func:`_family_arrays` and :func:`_split_bounds` evaluate: sliced, equal values)
+    s: np.ndarray | None = None
+    abs_s: np.ndarray | None = None
 
 
 # one table per thread (rows are filled lazily inside the compiled march, so a table
@@ -146,8 +150,9 @@ def step_table(H: float, n_odd: int) -> StepTable:
         width = 1 << max(6, int(math.ceil(math.log2(max(n_odd, 1)))))
         n = np.arange(1, 2 * width, 2, dtype=float)
         om = np.sqrt((n * math.pi) ** 4 - 0.25 * H**2)
+        s = -0.5 * H + 1j * om
         tab = StepTable(H, width, om, step_sizes(), np.empty((N_LEVELS, width)),
-                        np.empty((N_LEVELS, width)), np.zeros(N_LEVELS, np.uint8))
+                        np.empty((N_LEVELS, width)), np.zeros(N_LEVELS, np.uint8), s, np.abs(s))
         if len(cache) >= 4:
             cache.clear()
         cache[H] = tab
@@ -526,13 +531,20 @@ def _family_results(idx, q, st, tr, te, vel, mloc, msmp, no_jump, F0, E0, jumped
             margin[i] = abs(F0[i]) * (q[k] + msmp[k])
 
 
-def _family_arrays(series, sigma):
+def _family_arrays(series, sigma, s=None):
     """Y = sigma S = K' f + Re sum A_n z_n with the sign folded in (A = sigma c (a - i b/omega),
-    K' = sigma (1/2 - sum_{all n} c a)), the exponents s, and V/F0 = f' Wv + Re sum Eq_n A_n z_n."""
+    K' = sigma (1/2 - sum_{all n} c a)), the exponents s, and V/F0 = f' Wv + Re sum Eq_n A_n z_n.
+
+    ``s``: the exponents -H/2 + i omega_n if known (:class:`StepTable` holds them per H)."""
     iu = series._iu
-    a, b, w, c = series._a[iu], series._b[iu], series._w[iu], series._c[iu]
+    full = iu.size == series.n.size  # every mode under-damped: the arrays as they are
+    if full:
+        a, b, w, c = series._a, series._b, series._w, series._c
+    else:
+        a, b, w, c = series._a[iu], series._b[iu], series._w[iu], series._c[iu]
     H, tau = series.params.H, series.params.tau
-    s = -0.5 * H + 1j * w
+    if s is None:
+        s = -0.5 * H + 1j * w
     A = sigma * (c * (a - 1j * b / w))
     # the quasi-static part summed over all modes, as ModalSeries (and the printed
     # eq:R) does: only the oscillation is truncated, so S here is the series' S exactly
@@ -540,7 +552,10 @@ def _family_arrays(series, sigma):
     # V/F0 = f' (sum w_n - sum w_n a_n) + Re sum E_n z_n (modal.com_velocity); the
     # weights w_n = 4 sin(n pi/2)/(n pi lambda_n) fall like n^-5: 101 odd modes suffice
     nv = min(iu.size, 101)
-    wn = (4.0 * series._sin / (series.n * math.pi * series._lam))[iu][:nv]
+    if full and series._wv0 is not None:  # 4 s/(n pi lambda), cached (modal._odd_modes)
+        wn = series._wv0[:nv]
+    else:
+        wn = (4.0 * series._sin / (series.n * math.pi * series._lam))[iu][:nv]
     E = wn * ((b[:nv] - 0.5 * H * a[:nv]) + 1j * (a[:nv] * w[:nv] ** 2 + 0.5 * H * b[:nv]) / w[:nv])
     Wv = series._Wc if tau > 0 else 0.0
     # the march carries w_n = A_n z_n; A_n != 0 since b_n = lambda_n tau/D_n + H a_n/2 > 0
@@ -548,9 +563,10 @@ def _family_arrays(series, sigma):
     return np.ascontiguousarray(A), np.ascontiguousarray(Eq), np.ascontiguousarray(s), Kp, Wv
 
 
-def _split_bounds(A, s):
+def _split_bounds(A, s, abs_s=None):
     """Split points cut_k = 0, 1, 2, 4, ..., N and per split the uniform bounds
-    (sum_hi |A_n|, sum_hi |A_n s_n|, sum_lo |A_n s_n^2|) used by :func:`_clear_width`."""
+    (sum_hi |A_n|, sum_hi |A_n s_n|, sum_lo |A_n s_n^2|) used by :func:`_clear_width`
+    (``abs_s``: |s| if known)."""
     nm = A.size
     cut = [0]
     c = 1
@@ -560,7 +576,8 @@ def _split_bounds(A, s):
     cut.append(nm)
     cut = np.array(cut, dtype=np.int64)
     a = np.abs(A)
-    abs_s = np.abs(s)
+    if abs_s is None:
+        abs_s = np.abs(s)
     a1 = a * abs_s
     a2 = a1 * abs_s
     ca = np.concatenate(([0.0], np.cumsum(a)))
@@ -596,7 +613,7 @@ def _q0_bounds(series, n_samples: int):
     """
     P = 2.0 / math.pi
     LQ = series.Q0_lipschitz()
-    Om = (series.n * math.pi) ** 2
+    Om = series._om2  # (n pi)^2
     B = series._c * (series._a - 1j * series._b / Om)
     target = 0.25 * LQ * P / n_samples  # half the Lipschitz scan's slack 0.5 LQ P/n
     absB = np.abs(B)
@@ -879,8 +896,10 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         F0, E0, zero = prep.F0, prep.E0, prep.zero
         margin[zero] = 0.5 / beta[zero]
         certified[zero] = True
-        tab = step_table(H, series._iu.size)
-        if not np.array_equal(tab.om[:series._iu.size], series._w[series._iu]):
+        nu = series._iu.size
+        tab = step_table(H, nu)
+        w_u = series._w if nu == series.n.size else series._w[series._iu]
+        if not np.array_equal(tab.om[:nu], w_u):
             raise AssertionError("step table frequencies differ from the modal series")
         hj = tab.hj
         rfac = np.exp(-hj / tau)
@@ -890,8 +909,8 @@ def solve_column(tau, H, beta, sign=-1, modes="converged", *, rtol=DEFAULT_RTOL,
         P = 2.0 / math.pi
         for sigma, idx, q, lam in prep.families:
             if fam is None:  # the two families differ by the sign only
-                fam = _family_arrays(series, 1.0)
-                bounds = _split_bounds(fam[0], fam[2])
+                fam = _family_arrays(series, 1.0, tab.s[:nu])
+                bounds = _split_bounds(fam[0], fam[2], tab.abs_s[:nu])
             A, Eq, s, Kp, Wv = fam
             if sigma < 0:
                 A, Eq, Kp = -A, -Eq, -Kp
