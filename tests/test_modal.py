@@ -259,3 +259,44 @@ def test_property_symmetry_boundary_conditions_and_force_balance(beta, tau, H, s
         # an exact identity of the truncated series (the quasi-static sums K_c, W_c obey
         # 1 - 2 K_c = W_c (1 - H tau)/tau^2); what is left is the FD error ~ h^2 |V'''|
         assert lhs == pytest.approx(rhs, abs=1e-6 * (1 + abs(p.F0) / tau))
+
+
+@pytest.mark.parametrize("first,last", [(1, 1), (1, 2), (3, 201), (1, 5979), (1203, 24001),
+                                        (131069, 131075), (200001, 200101)])
+def test_odd_mode_cache_gives_the_fresh_values_bit_for_bit(first, last):
+    # issue 20: modal._odd_modes slices arrays computed once; every value must be the one
+    # the element-wise expressions give for a fresh np.arange (the last two ranges cross
+    # or lie beyond the cached block)
+    from lamsa.core.shell.modal import _odd_modes
+
+    n = np.arange(first, last + 1, 2, dtype=float)
+    s = np.where((n.astype(np.int64) // 2) % 2 == 0, 1.0, -1.0)
+    lam = (n * math.pi) ** 4
+    fresh = (n, s, lam, 2.0 * s / (n * math.pi), 4.0 * s / (n * math.pi * lam),
+             (n * math.pi) ** 2)
+    got = _odd_modes(first, last)
+    assert len(got) == len(fresh)
+    for a, b in zip(got, fresh):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("tau,H,n", [(1e-3, 0.1, 5979), (0.3, 0.0, 101), (0.0, 2.0, 41),
+                                     (0.05, 250.0, 301)])
+def test_series_arrays_are_the_printed_expressions(tau, H, n):
+    # the fast path for all-under-damped modes must equal the general masked expressions
+    p = ShellParameters(2.0, tau, H)
+    m = ModalSeries(p, n)
+    nn = np.arange(1, max(n, int(math.sqrt(0.5 * H) / math.pi) + 1) + 1, 2, dtype=float)
+    lam = (nn * math.pi) ** 4
+    w2 = lam - 0.25 * H**2
+    under = w2 > 0
+    assert np.array_equal(m._w, np.sqrt(np.where(under, w2, 0.0)))
+    if tau > 0:
+        D = 1.0 - H * tau + lam * tau * tau
+        Du = np.where(under, D, 1.0)
+        a = np.where(under, (1.0 - H * tau) / Du, 0.0)
+        b = np.where(under, lam * tau / Du + 0.5 * H * a, 0.0)
+    else:
+        a, b = np.where(under, 1.0, 0.0), np.where(under, 0.5 * H, 0.0)
+    assert np.array_equal(m._a, a) and np.array_equal(m._b, b)
+    assert np.array_equal(m._iu, np.flatnonzero(under)) and len(m._over) == (~under).sum()

@@ -335,3 +335,90 @@ def test_chunk_with_shared_prep_equals_columns_solved_alone():
                          "certified", "fallback"):
                 assert np.array_equal(out[name][:, k], getattr(c, name), equal_nan=True), name
             assert out["n_modes"][k] == c.n_modes
+
+
+def _old_family_results(idx, q, st, tr, te, vel, mloc, msmp, no_jump, F0, E0, out):
+    """The numpy expressions solve_column used before _family_results (issue 20)."""
+    jumped, t_jump, t_err, eff, vto, margin, certified, fallback = out
+    root = st == 1
+    nj = ~root & no_jump
+    unc = ~root & ~nj & (st == 2)
+    rest = ~root & ~nj & ~unc
+    i = idx[root]
+    jumped[i] = True
+    t_jump[i] = tr[root]
+    t_err[i] = te[root]
+    V = F0[i] * vel[root]
+    vto[i] = V
+    eff[i] = 100.0 * 0.5 * V * V / E0[i]
+    with np.errstate(invalid="ignore"):
+        margin[i] = np.where(np.isfinite(mloc[root]), np.abs(F0[i]) * (q[root] + mloc[root]),
+                             np.nan)
+    certified[i] = te[root] <= 1e-4 * np.maximum(tr[root], 1e-3)
+    i = idx[nj]
+    margin[i] = np.abs(F0[i]) * (q[nj] + msmp[nj])
+    certified[i] = True
+    fallback[idx[unc]] = True
+    i = idx[rest]
+    margin[i] = np.abs(F0[i]) * (q[rest] + msmp[rest])
+    fallback[idx[(st == 1) & ~certified[idx]]] = True
+
+
+def test_family_results_is_the_old_numpy_scatter_bit_for_bit():
+    from lamsa.core.shell.sweep_kernels import _family_results
+
+    rng = np.random.default_rng(RNG_SEED + 9)
+    nb, J = 80, 60
+    idx = rng.permutation(nb)[:J].astype(np.int64)
+    q = rng.uniform(0.01, 3.0, J)
+    st = rng.integers(0, 3, J).astype(np.int64)
+    tr = rng.uniform(0.0, 5.0, J)
+    te = np.where(rng.random(J) < 0.2, 1.0, 1e-7) * tr  # some brackets too wide to certify
+    vel = rng.normal(size=J)
+    mloc = np.where(rng.random(J) < 0.3, np.inf, rng.normal(size=J))
+    msmp = rng.normal(size=J)
+    no_jump = rng.random(J) < 0.3
+    beta = rng.uniform(0.05, 30.0, nb)
+    F0 = 6.0 * -1 + 5.0 / (8.0 * beta)
+    E0 = 3.0 / 8.0 + 1 / (192.0 * beta) - 1.0 / (10240.0 * beta**2)
+
+    def fresh():
+        return [np.zeros(nb, bool), np.full(nb, np.nan), np.full(nb, np.nan), np.zeros(nb),
+                np.full(nb, np.nan), np.full(nb, np.nan), np.zeros(nb, bool), np.zeros(nb, bool)]
+
+    new, old = fresh(), fresh()
+    _family_results(idx, q, st, tr, te, vel, mloc, msmp, no_jump, F0, E0, *new)
+    _old_family_results(idx, q, st, tr, te, vel, mloc, msmp, no_jump, F0, E0, old)
+    for a, b in zip(new, old):
+        assert np.array_equal(a, b, equal_nan=True)
+
+
+def test_clear_width_is_the_largest_split_width():
+    # _clear_width visits the splits from the last down and skips, without a square root,
+    # the candidates proven below the best so far: it must return the plain maximum
+    from lamsa.core.shell.sweep_kernels import _clear_width, _quad_width
+
+    rng = np.random.default_rng(RNG_SEED + 10)
+    for _ in range(300):
+        nk = int(rng.integers(1, 14))
+        ylo = rng.normal(scale=1e-2, size=nk)
+        yplo = rng.normal(size=nk)
+        ahigh = np.sort(rng.uniform(0, 1e-2, nk))[::-1].copy()
+        lhigh = np.sort(rng.uniform(0, 10.0, nk))[::-1].copy()
+        m2low = np.sort(rng.uniform(0, 1e4, nk))
+        args = (float(rng.uniform(0, 0.05)), float(rng.normal()), float(rng.uniform(0, 1)),
+                float(rng.uniform(0.5, 1)), float(rng.normal()), 0.3, 1 / 0.3, 5e-7,
+                float(rng.uniform(-0.05, 0.01)))
+        ya, ypa, f, ea, Kp, tau, inv_tau, eps, lam = args
+        best = 0.0
+        for k in range(nk):
+            M2 = abs(Kp) * f * inv_tau * inv_tau + ea * m2low[k]
+            ypl = -Kp * f * inv_tau + yplo[k]
+            for G, b1 in ((Kp * f + ylo[k] - ea * ahigh[k] - eps - lam, ypl),
+                          (ya - eps - lam, ypl - ea * lhigh[k])):
+                if G > 0:
+                    best = max(best, _quad_width(G, b1, M2))
+        got = _clear_width(*args, ylo, yplo, ahigh, lhigh, m2low)
+        # the compiled kernel may contract/reassociate (fastmath) differently from this
+        # loop: rounding-level agreement
+        assert got == pytest.approx(best, rel=1e-12, abs=0.0)
