@@ -102,3 +102,15 @@ def test_parse_axis_keeps_its_specific_message(text, fragment):
 
     with pytest.raises(UserError, match=fragment):
         parse_axis("tau", text)
+
+
+def test_cli_jump_warns_about_a_heavy_shell(capsys):
+    from lamsa.cli import main
+
+    assert main(["jump", "--beta", "1e-3", "--tau", "1e-3", "--damping", "0", "--json"]) == 0
+    out, err = capsys.readouterr()
+    rec = json.loads(out)
+    assert len(rec["warnings"]) == 2 and err.count("warning:") == 2
+    assert main(["jump", "--beta", "10", "--tau", "0.01", "--damping", "0.1", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["warnings"] == [] and "warning" not in err

@@ -218,3 +218,26 @@ def test_jump_margin_never_below_the_smallest_dip(beta, tau, H):
     assert r.jumped
     ref = _dense_margin(beta, tau, H, r.n_modes, r.t_jump)
     assert r.margin >= ref - 1e-9 * ShellParameters(beta, tau, H).R_inf
+
+
+@pytest.mark.parametrize("sign", [-1, 1])
+def test_beta_zero_energy_is_the_root_of_the_stored_energy(sign):
+    from lamsa.core.shell.jump import beta_zero_energy
+
+    b = beta_zero_energy(sign)
+    # E0 is a quadratic in 1/beta with coefficients ~1e-4..0.4: its value at the computed
+    # root is a few ulps of the terms (~0.4 * 1e-15)
+    assert abs(statics.stored_energy(b, sign)) < 1e-13
+    assert statics.stored_energy(b * 1.01, sign) > 0 > statics.stored_energy(b * 0.99, sign)
+
+
+def test_physical_warnings_of_a_heavy_shell():
+    from lamsa.core.shell.jump import physical_warnings
+
+    # beta = 1e-3: E0 = -92 < 0 and R reaches 0 with V < 0 (the centre passes below the
+    # floor in the linear theory; fuzz note of issue 17: 'efficiency -118 %')
+    r = jump(1e-3, 1e-3, 0.0)
+    assert r.jumped and r.takeoff_velocity < 0 and r.stored_energy < 0
+    w = physical_warnings(r)
+    assert len(w) == 2 and "E0" in w[0] and "V = " in w[1]
+    assert physical_warnings(jump(10.0, 0.01, 0.1)) == []

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from . import _limits as L
-from ._common import modes_type, print_json, real
+from ._common import modes_type, print_json, real, warn
 from ._profile_args import add_profile_args, profile_of
 
 #: argument types shared by the linear-shell commands (ranges: lamsa.core.limits)
@@ -113,6 +113,11 @@ def to_record(res, paper, protocol: str) -> dict:
     if getattr(res, "method", "series") == "galerkin":
         rec["profile_method"] = "galerkin"
         rec["n_grid"] = res.n_grid
+    # beyond the fixed contract: where the answer is outside the linear theory's physical
+    # meaning (E0 <= 0, a lift-off moving down; lamsa.core.shell.jump.physical_warnings)
+    from lamsa.core.shell.jump import physical_warnings
+
+    rec["warnings"] = physical_warnings(res)
     if paper is not None:
         rec["paper_truncation"] = {
             "n_modes": paper.n_modes,
@@ -126,6 +131,8 @@ def to_record(res, paper, protocol: str) -> dict:
 def run(args) -> int:
     res, paper = solve(args)
     rec = to_record(res, paper, args.protocol)
+    for w in rec["warnings"]:
+        warn("jump", w)
     if args.json:
         print_json(rec)
         return 0

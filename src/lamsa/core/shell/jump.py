@@ -26,7 +26,8 @@ from .._validate import check_int
 from ..liftoff import first_zero
 from .modal import ModalSeries, ShellParameters, modes_for_tolerance, paper_mode_count
 
-__all__ = ["JumpResult", "jump", "jump_parameters", "resolve_modes", "DEFAULT_RTOL"]
+__all__ = ["JumpResult", "jump", "jump_parameters", "resolve_modes", "DEFAULT_RTOL",
+           "physical_warnings", "beta_zero_energy"]
 
 #: default tolerance on R, relative to the latched reaction R0 = 1/(2 beta) - F0/2
 DEFAULT_RTOL = 1e-6
@@ -571,3 +572,43 @@ def _time_bound_truncated(series: ModalSeries) -> float:
     amp = float(np.sum(np.abs(series._c) * (1 + 0.5 * p.H / np.maximum(series._w, 1e-300))))
     ratio = abs(p.F0) * amp / p.R_inf
     return 2.0 / p.H * math.log(max(ratio, 1.0)) + 1e-9 if p.H > 0 else math.inf
+
+
+def beta_zero_energy(sign: int = -1) -> float:
+    """The beta below which the stored energy E0 of SI eq:stored_energy is negative.
+
+    Beyond the paper (derived here): 30720 beta^2 E0 = 11520 beta^2 - 160 sign beta - 3
+    (SI eq:stored_energy, with sign = kappa0/|kappa0|), whose positive root is
+    beta_E = (160 sign + sqrt(160^2 + 12 * 11520)) / 23040: 0.010624 for the arch
+    (sign = -1), 0.024512 for sign = +1 (tests/test_jump.py checks E0(beta_E) = 0).
+    """
+    sign = -1 if sign < 0 else 1
+    return (160.0 * sign + math.sqrt(160.0**2 + 12.0 * 11520.0)) / 23040.0
+
+
+def physical_warnings(res) -> list:
+    """Where a linear-shell answer is outside what the linear theory means physically.
+
+    Beyond the paper (docs/limits.md "Heavy shells"): the series answers every beta, but
+
+    * E0 <= 0 (beta <= :func:`beta_zero_energy`): the latched shell stores no energy over
+      the flat state, so the efficiency 100 K_trans/E0 is not a meaningful ratio (it comes
+      out negative or huge);
+    * a lift-off with V < 0: R reaches 0 while the centre of mass moves down, i.e. the
+      linear shell's centre passes below the floor (Z < 0), which a real shell cannot do.
+
+    Returns a list of one-line messages (empty for an ordinary answer).
+    """
+    out = []
+    E0 = float(res.stored_energy)
+    if E0 <= 0:
+        out.append(
+            "stored energy E0 = %.4g <= 0 (beta = %.4g is at or below beta_E = %.4g, where "
+            "SI eq:stored_energy vanishes): the efficiency 100 K/E0 is not a meaningful "
+            "ratio here" % (E0, res.beta, beta_zero_energy(res.sign)))
+    if res.jumped and math.isfinite(res.takeoff_velocity) and res.takeoff_velocity < 0:
+        out.append(
+            "R reaches 0 while the centre of mass moves down (V = %.4g < 0): the linear "
+            "theory's shell passes below the floor (Z < 0) there, which a real shell cannot "
+            "do; this is not a jump of a real heavy shell" % res.takeoff_velocity)
+    return out
