@@ -206,3 +206,26 @@ def test_animate_refuses_a_costly_run(tmp_path, capsys):
                       "--segments", "8", "--max-cost", "1", "-o", str(out)])
     _accepted(["animate", "--curvature", "2", "--beta", "10", "--tau", "0.05",
                "-o", str(out)])  # the defaults
+
+
+def test_latch_rod_cost_is_bounded_by_its_limits():
+    # `lamsa latch --body rod` has no --max-cost: its own limits bound it.  Each phase
+    # (contact, then the free rod after unlatching) is at most MAX_ROD_WORK node-steps and
+    # t_max/h (contact) or FREE_SPAN/h (free) steps of h = 0.2/N^2; the worst case over the
+    # allowed N and t_max, costed with this model, is a few seconds (docs/limits.md):
+    # measured, a crawling latch at N = 128 (contact to the work limit) 3.2 s CPU in all
+    import math
+
+    from lamsa.cli._limits import ROD_RUN_COST_MAX_S
+    from lamsa.core.latch_limits import RANGES
+    from lamsa.core.latch_rod import FREE_SPAN, MAX_ROD_WORK, SEGMENTS_RANGE
+
+    t_max = RANGES["t_max"][1]
+    worst = 0.0
+    for n in range(SEGMENTS_RANGE[0], SEGMENTS_RANGE[1] + 1, 2):
+        h = rod_cost.time_step(n, 0.0)
+        steps = (min(math.ceil(t_max / h), MAX_ROD_WORK // n)
+                 + min(math.ceil(FREE_SPAN / h), MAX_ROD_WORK // n))
+        worst = max(worst, rod_cost.latched_cost(n) + steps * rod_cost.step_cost(n))
+    assert 5 < worst < 6  # N = 128: 2 x 78 125 steps, 5.85 s modelled
+    assert worst < ROD_RUN_COST_MAX_S / 50
