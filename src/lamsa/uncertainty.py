@@ -361,7 +361,8 @@ def linear_monte_carlo_cost(g: dict, protocol: str) -> float:
 def check_predict_cost(cost: dict, limit: float, name: str = "max_cost") -> None:
     """Refuse a prediction whose modelled cost (:func:`predict_cost`) exceeds ``limit``
     [s], with a ValueError (:class:`lamsa.device.DeviceError`) in one line: the estimate,
-    its parts, the limit ``name`` and how to lower the cost or raise the limit."""
+    its parts, the limit ``name`` and how to lower the cost or raise the limit.  Beyond the
+    paper (docs/limits.md)."""
     if cost["seconds"] <= limit:
         return
     if cost["model"] != "nonlinear":

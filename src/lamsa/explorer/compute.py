@@ -131,7 +131,8 @@ def check_rod_cost(n_segments: int, tau: float) -> float:
     to t_max = 5 + 20 tau, no error estimate, the two flight steps of :func:`rod_view`
     neglected) against ``lamsa nonlinear``'s default ``--max-cost``
     (ROD_RUN_COST_MAX_S): a larger run is refused naming N (docs/limits.md).  N = 128 at
-    tau = 10 is modelled at 572 s; N <= 64 is admitted over the whole ROD_TAU_RANGE."""
+    tau = 10 is modelled at 572 s; N <= 64 is admitted over the whole ROD_TAU_RANGE.
+    Beyond the paper."""
     from lamsa.cli._limits import ROD_RUN_COST_MAX_S
     from lamsa.core.rod_cost import run_cost
 
