@@ -197,9 +197,10 @@ def _q(value: float, unit: str) -> str:
 
 
 @st.composite
-def device_fields(draw, *, deep: bool = True):
+def device_fields(draw, *, deep: bool = True, instant: bool = True):
     """Fields of a valid device ([strip], [latch], [environment]; docs/device.md): small
-    arches mostly (the linear model, fast), deep ones sometimes (the rod, N <= 256)."""
+    arches mostly (the linear model, fast), deep ones sometimes (the rod, N <= 256);
+    ``instant``: the instantaneous release (release_time 0) among the release times."""
     length_mm = draw(st.floats(10, 150))
     strip = {"length": _q(length_mm, "mm"),
              "width": _q(draw(st.floats(2, 30)), "mm"),
@@ -221,8 +222,8 @@ def device_fields(draw, *, deep: bool = True):
     else:
         strip["modulus"] = _q(draw(st.floats(0.5, 200)), "GPa")
         strip["density"] = _q(draw(st.floats(900, 8000)), "kg/m^3")
-    latch = {"release_time": draw(st.sampled_from(["0 ms", "0.1 ms", "0.5 ms", "1 ms",
-                                                   "2 ms", "5 ms", "20 ms"])),
+    times = ["0.1 ms", "0.5 ms", "1 ms", "2 ms", "5 ms", "20 ms"] + (["0 ms"] if instant else [])
+    latch = {"release_time": draw(st.sampled_from(times)),
              "protocol": draw(st.sampled_from(["exponential", "exponential", "linear",
                                                "cosine", "step"]))}
     env = {}
@@ -250,10 +251,11 @@ def _toml(sections: dict) -> str:
 
 
 @st.composite
-def device_toml(draw, base: Path, mutated: float = 0.25, deep: bool = True):
+def device_toml(draw, base: Path, mutated: float = 0.25, deep: bool = True,
+                instant: bool = True):
     """A device file (docs/device.md), or (``mutated``) one with one of
     :data:`DEVICE_MUTATIONS`."""
-    sections = draw(device_fields(deep=deep))
+    sections = draw(device_fields(deep=deep, instant=instant))
     mutation = draw(st.sampled_from(DEVICE_MUTATIONS)) if draw(st.floats(0, 1)) < mutated \
         else None
     if mutation is None:

@@ -218,7 +218,7 @@ FORCED = {
     # design's default 3 600 modelled s too (lamsa.designer.design_cost: the rod's flight to
     # its cap; the linear model 1.4-7x over the CPU: --max-cost 100 admitted a profile design
     # of 24 s CPU that took > 120 s wall at load 11 with --threads 2)
-    ("design", "max_cost"): (lambda argv: True, st.sampled_from(["1", "10", "30"])),
+    ("design", "max_cost"): (lambda argv: True, st.sampled_from(["30", "10", "1"])),
     ("reproduce", "only"): (lambda argv: True, _FIGURES),
 }
 #: switches always given: ``reproduce`` figures with their coarse grids (the full grids
@@ -373,7 +373,10 @@ VALID = {
               "segments": st.sampled_from(["8", "16", "32"]),
               "mass_ratio": st.one_of(_logu(1e-3, 10), st.just("0")),
               "t_max": st.sampled_from(["0.5", "5", "20"])},
-    "design": {"device": lambda base, dest: device_toml(base, mutated=0.0, deep=False),
+    # design: no instantaneous release in the valid devices (each evaluation at tau = 0 is
+    # the filtered series, ~8 s: every design refused by the forced --max-cost)
+    "design": {"device": lambda base, dest: device_toml(base, mutated=0.0, deep=False,
+                                                        instant=False),
                **{k[1]: v for k, v in SANE.items() if k[0] == "design"},
                "model": st.sampled_from(["linear", "linear", "auto"]),
                "seed": st.integers(0, 100).map(str), "threads": st.sampled_from(["1", "2"]),
