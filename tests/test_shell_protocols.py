@@ -196,3 +196,31 @@ def test_piece_states_cache_gives_the_uncached_numbers():
         for a, b in zip(cold, warm):
             np.testing.assert_array_equal(a, b)  # the same arrays: bit for bit
     assert all(not a.flags.writeable for pair in O._STATES.values() for a in pair)
+
+
+def test_search_budget_answers_undetermined():
+    # issue 17: a replayed force table could be searched for minutes; with max_evals the
+    # search stops there and says so (not a no-jump, not a lift-off).  H = 0 and a light
+    # shell: no certificate, the search runs to t_max = 100 (~29 000 evaluations)
+    from lamsa.core.shell.jump import STATUS_UNDETERMINED
+    from lamsa.core.shell.protocols import jump_protocol
+
+    T = np.linspace(0.0, 1.5, 400)
+    prot = R.tabulated(T, np.exp(-T / 0.3))
+    cut = jump_protocol(0.5, prot.tau, 0.0, prot, -1, 201, max_evals=2000, t_max=100.0)
+    assert not cut.jumped and cut.status == STATUS_UNDETERMINED and "budget" in cut.message
+    # checked per block of first_zero (512 samples and their bisections)
+    assert cut.n_evaluations < 2000 + 2 * 512
+    # a budget above the search's own count changes nothing
+    full = jump_protocol(10.0, prot.tau, 0.1, prot, -1, 201)
+    same = jump_protocol(10.0, prot.tau, 0.1, prot, -1, 201, max_evals=10 * full.n_evaluations)
+    assert same.t_jump == full.t_jump and same.message == full.message
+
+
+def test_tabulated_table_is_cached_and_equal_to_the_samples():
+    T = np.linspace(0.0, 1.0, 50)
+    prot = R.tabulated(T, 1.0 - T)
+    ts, fs = prot.table
+    assert prot.table[0] is ts and not ts.flags.writeable
+    assert np.array_equal(ts, np.asarray(prot.samples[0])) and np.array_equal(
+        fs, np.asarray(prot.samples[1]))

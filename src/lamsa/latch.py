@@ -212,6 +212,13 @@ PRESCRIBED_MODES_CAP = 2001
 # threshold (J = 1e-2 * 2 pi^3 N^2) the Lipschitz step is ~5e-6 at N = 201: a few seconds;
 # a linear ramp of tau = 1e-4 on 401 modes (tests/test_latch.py) is at 2e-3.
 PRESCRIBED_MAX_TAIL = 1e-2
+# Budget of R evaluations of a prescribed shell comparison (jump_protocol's max_evals): a
+# replayed table of ~7 000 pieces costs ~0.6 ms an evaluation at 201 modes (the Python of
+# the piecewise-linear response), so at most ~1 min; spent, the comparison is "undetermined"
+# ("no lift-off found up to T"), not searched on.  The fuzz finding of issue 17 (a force
+# table replayed to the horizon 55, > 30 s CPU, 64 s at load 5) certifies its three
+# comparisons in 44 500 evaluations, 26 s with the cached table arrays.
+PRESCRIBED_MAX_EVALS = 100_000
 
 
 def prescribed_jump(body, protocol, modes="converged", horizon: float | None = None) -> dict:
@@ -242,7 +249,8 @@ def prescribed_jump(body, protocol, modes="converged", horizon: float | None = N
         modes = min(modes_for_tolerance_protocol(protocol, p["damping"], 1e-8),
                     PRESCRIBED_MODES_CAP)
     r = jump_protocol(p["beta"], protocol.tau, p["damping"], protocol, -1, modes,
-                      t_max=horizon, max_tail_rel=PRESCRIBED_MAX_TAIL)
+                      t_max=horizon, max_tail_rel=PRESCRIBED_MAX_TAIL,
+                      max_evals=PRESCRIBED_MAX_EVALS)
     return {"jumped": bool(r.jumped), "takeoff_time": r.t_jump if r.jumped else math.nan,
             "takeoff_velocity": r.takeoff_velocity if r.jumped else math.nan,
             "efficiency": r.efficiency_percent if r.jumped else 0.0,

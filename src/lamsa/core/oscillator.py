@@ -309,7 +309,7 @@ def protocol_response(protocol: ReleaseProtocol, k, c, T) -> tuple[np.ndarray, n
     if kind == "linear":
         return _piecewise_linear([0.0, protocol.tau], [1.0, 0.0], k, c, T)
     if kind == "tabulated":
-        ts, fs = protocol.samples
+        ts, fs = protocol.table
         return _piecewise_linear(ts, fs, k, c, T)
     # callable: piecewise-linear interpolant through its kinks and a uniform grid
     tmax = float(np.max(T)) if T.size else 0.0

@@ -23,6 +23,7 @@ Conventions (documented in docs/protocols.md):
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable
@@ -79,6 +80,16 @@ class ReleaseProtocol:
     samples: tuple[tuple[float, ...], tuple[float, ...]] | None = field(default=None, repr=False)
     func: Callable | None = field(default=None, repr=False)
 
+    @functools.cached_property
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
+        """The samples (ts, fs) of a tabulated release as read-only float arrays, made once
+        (a lift-off search evaluates f at tens of thousands of single T: converting the
+        tuples on every call was most of a replayed latch table's cost, issue 17)."""
+        ts, fs = (np.array(a, dtype=float) for a in self.samples)
+        ts.flags.writeable = False
+        fs.flags.writeable = False
+        return ts, fs
+
     # ------------------------------------------------------------------ values
     def value(self, T) -> np.ndarray:
         """f(T) = F(T)/F0, vectorised; 1 for T <= 0 [-]."""
@@ -94,7 +105,7 @@ class ReleaseProtocol:
             Tc = np.clip(T, 0.0, tau)
             out = np.where(T >= tau, 0.0, np.cos(0.5 * np.pi * Tc / tau))
         elif k == "tabulated":
-            ts, fs = self.samples
+            ts, fs = self.table
             out = np.interp(T, ts, fs, left=1.0, right=fs[-1])
         else:  # callable
             out = _call(self.func, np.maximum(T, 0.0))
@@ -119,7 +130,7 @@ class ReleaseProtocol:
             Tc = np.clip(T, 0.0, tau)
             out = np.where(inside, -0.5 * np.pi / tau * np.sin(0.5 * np.pi * Tc / tau), 0.0)
         elif k == "tabulated":
-            ts, fs = (np.asarray(a) for a in self.samples)
+            ts, fs = self.table
             slopes = np.append(np.diff(fs) / np.diff(ts), 0.0)
             idx = np.searchsorted(ts, T, side="right") - 1
             out = np.where(T >= 0, slopes[np.clip(idx, 0, len(slopes) - 1)], 0.0)
@@ -141,7 +152,7 @@ class ReleaseProtocol:
         if k == "cosine":
             return 2.0 * tau / np.pi
         if k == "tabulated":
-            ts, fs = (np.asarray(a) for a in self.samples)
+            ts, fs = self.table
             if fs[-1] != 0:
                 return math.inf
             # trapezoid of |F_i|: exact where F keeps its sign on a segment and an upper
@@ -181,7 +192,7 @@ class ReleaseProtocol:
         if k == "cosine":
             return 2.0 * tau / math.pi * (1.0 - math.sin(0.5 * math.pi * T / tau))
         if k == "tabulated":
-            ts, fs = (np.asarray(a) for a in self.samples)
+            ts, fs = self.table
             d = np.abs(fs - fs[-1])
             keep = ts > T
             tt = np.concatenate([[T], ts[keep]])

@@ -95,7 +95,7 @@ def release_variation(protocol: ReleaseProtocol, H: float) -> float:
     if k == "cosine":
         return math.pi / tau + H
     if k == "tabulated":
-        ts, fs = (np.asarray(a) for a in protocol.samples)
+        ts, fs = protocol.table
         slopes = np.append(np.diff(fs) / np.diff(ts), 0.0)
         return float(abs(slopes[0]) + np.sum(np.abs(np.diff(slopes)))
                      + H * np.sum(np.abs(slopes[:-1]) * np.diff(ts)))
@@ -332,7 +332,7 @@ class ProtocolSeries:
         elif k in ("linear", "cosine"):
             fp = 0.0 if Ta >= p.tau else (1.0 if k == "linear" else 0.5 * math.pi) / p.tau
         elif k == "tabulated":
-            ts, fs = (np.asarray(a) for a in p.samples)
+            ts, fs = p.table
             sl = np.abs(np.diff(fs) / np.diff(ts))
             keep = ts[1:] > Ta
             fp = float(np.max(sl[keep])) if np.any(keep) else 0.0
@@ -409,7 +409,7 @@ def shape_protocol(X, T, beta: float, tau: float, H: float, protocol="exponentia
 
 def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sign: int = -1,
                   modes="converged", *, rtol: float = 1e-8, t_max: float | None = None,
-                  max_tail_rel: float = math.inf):
+                  max_tail_rel: float = math.inf, max_evals: int | None = None):
     """Lift-off time, take-off velocity and efficiency for any release protocol.
 
     Beyond the paper (SI eq:R and "Efficiency of jumping" with any f): the first zero of
@@ -422,6 +422,11 @@ def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sig
     is searched (STATUS_UNDETERMINED at once): the Lipschitz bound grows with the same
     variation J, so such a search takes ~J steps to certify nothing (a table whose force
     drops within 1e-12 at the edge has J ~ 1e12: minutes; a fuzz finding of issue 17).
+
+    ``max_evals``: a budget of evaluations of R for the whole search (None: unbounded);
+    a search that spends it before a lift-off or a certificate is STATUS_UNDETERMINED,
+    "no lift-off up to T = ..." (beyond the paper: a cost bound of issue 17, used by the
+    latch comparisons, whose replayed force tables can need ~J evaluations).
 
     Returns
     -------
@@ -452,12 +457,18 @@ def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sig
     t1 = t_release + 2 * period
     t_max = t_max if t_max is not None else 2000.0 / max(H, 1e-3)
     h0 = min(0.01, ts / 8.0)
-    search = first_zero(series.reaction_force, series.lipschitz, 0.0, t1, h0=h0, floor=eps)
+    budget = max_evals if max_evals is not None else 50_000_000  # first_zero's own cap
+    search = first_zero(series.reaction_force, series.lipschitz, 0.0, t1, h0=h0, floor=eps,
+                        max_evals=budget)
     n_ev = search.n_evals
     lower = search.lower_bound
     certified = False
     msg = ""
     while not search.found:
+        if search.t_cleared < t1:  # the budget ran out inside the window
+            msg = (f"no lift-off found up to T = {search.t_cleared:.4g}: the search's budget "
+                   f"of {budget} evaluations of R was spent there (not a proof of none)")
+            break
         ok, bound = series.no_jump_after(t1)
         if ok:
             certified = lower > eps
@@ -467,7 +478,8 @@ def jump_protocol(beta: float, tau: float, H: float, protocol="exponential", sig
             msg = f"no jump found up to T = {t1:.4g}; R > 0 after it not proven"
             break
         t0, t1 = t1, min(2 * t1 + period, t_max)
-        search = first_zero(series.reaction_force, series.lipschitz, t0, t1, h0=h0, floor=eps)
+        search = first_zero(series.reaction_force, series.lipschitz, t0, t1, h0=h0, floor=eps,
+                            max_evals=max(budget - n_ev, 1))
         n_ev += search.n_evals
         lower = min(lower, search.lower_bound)
     if search.found:
