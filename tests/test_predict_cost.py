@@ -181,3 +181,46 @@ def test_explorer_rod_cost_is_bounded():
     # N <= 64 over the whole tau range is admitted (76 s modelled at tau = 10)
     for tau in (C.ROD_TAU_RANGE[0], 1.0, C.ROD_TAU_RANGE[1]):
         assert C.check_rod_cost(64, tau) < ROD_RUN_COST_MAX_S
+
+
+_COSINE_DEVICE = """[strip]
+length = "150 mm"
+width = "3 mm"
+thickness = "0.8566 mm"
+curvature = "2 1/m"
+material = "natural rubber"
+
+[latch]
+release_time = "0.5 ms"
+protocol = "cosine"
+
+[environment]
+gravity = "0.1 m/s^2"
+"""
+
+
+def test_linear_answer_under_a_cosine_release_is_costed(tmp_path, capsys, monkeypatch):
+    # fuzz finding of issue 17: the linear answer under a cosine release runs its converged
+    # series (100 001 modes here: beta 1.1e-4, tau 6.4e-5): 192 s wall, 331 s CPU, with
+    # --max-cost 1 accepted because only the rod and the Monte Carlo were costed
+    from lamsa import uncertainty as U
+    from lamsa.cli import main
+    from lamsa.core.shell import protocols
+
+    path = tmp_path / "d.toml"
+    path.write_text(_COSINE_DEVICE)
+    over = {"thickness": "0.25 mm", "curvature": "3 1/m", "gravity": "9.81 m/s^2"}
+    cost = U.predict_cost(Device.from_toml(path, **over), "auto")
+    # the budget times the modes at the modelled per-mode cost: ~2.5e3 s (measured 331 s CPU)
+    assert cost["model"] == "linear" and cost["answer_s"] > 1e3
+
+    def boom(*a, **k):  # the refusal comes before any solve
+        raise AssertionError("jump_protocol ran")
+
+    monkeypatch.setattr(protocols, "jump_protocol", boom)
+    rc = main(["predict", str(path), "--thickness", "0.25 mm", "--curvature", "3 1/m",
+               "--gravity", "9.81 m/s^2", "--max-cost", "1", "--quiet"])
+    assert rc == 2 and "linear model's answer" in capsys.readouterr().err
+    # the exponential release is milliseconds: not costed
+    assert U.linear_protocol_cost({"beta": 10.0, "tau": 0.01, "damping": 0.1},
+                                  "exponential") == 0.0

@@ -40,6 +40,15 @@ OUTPUT_KEYS = ("t_jump_s", "takeoff_velocity_m_s", "jump_height_m", "efficiency_
 #: the power peaks over ~tau or ~1/omega_1, resolved by thousands of points for any tau
 #: the certified solver accepts; relative accuracy ~1e-6 after refinement (tested)
 PEAK_POWER_POINTS = 4001
+
+#: budget of R evaluations of the linear answer under a linear or cosine release
+#: (lamsa.core.shell.protocols.jump_protocol's max_evals): its converged series has
+#: 1e4-1e5 modes (31 573 at beta 10, tau 0.01), 0.6 us a mode per evaluation measured (load 2),
+#: so one evaluation is ~10-60 ms; spent, the answer is "undetermined" (issue 17: a cosine
+#: device at 100 001 modes took 192 s wall, 331 s CPU)
+LINEAR_PROTOCOL_MAX_EVALS = 20_000
+#: modelled CPU seconds per mode and evaluation of that series (measured 0.58 us; x1.7 for load)
+PROTOCOL_EVAL_S_PER_MODE = 1.0e-6
 #: K at and beyond which the unloaded arc closes on itself (K = 2 pi): no strip model applies
 K_CLOSED = 2 * math.pi
 
@@ -98,7 +107,7 @@ def linear_answer(groups: dict, scales: dict, protocol: str = "exponential",
     else:
         from lamsa.core.shell.protocols import com_velocity_protocol, jump_protocol
 
-        res = jump_protocol(beta, tau, H, protocol, SIGN)
+        res = jump_protocol(beta, tau, H, protocol, SIGN, max_evals=LINEAR_PROTOCOL_MAX_EVALS)
 
         def velocity(T):
             return com_velocity_protocol(T, beta, tau, H, protocol, SIGN, res.n_modes)
@@ -291,9 +300,10 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
     at its resolution: at most ``ROD_MC_SEGMENTS``), every contact phase to t_max = 5 + 20 tau
     and every flight to its cap.  The linear model's answer (milliseconds) is not costed;
     its Monte Carlo is (:func:`linear_monte_carlo_cost`: a column solve per distinct (tau, H),
-    each ~35 s modelled at tau = 0).
+    each ~35 s modelled at tau = 0), and so is the answer under a linear or cosine release
+    (:func:`linear_protocol_cost`: its converged series has 1e4-1e5 modes).
 
-    Returns ``{"seconds", "model", "ladder_s", "monte_carlo_s", "samples", "segments",
+    Returns ``{"seconds", "model", "ladder_s", "monte_carlo_s", "answer_s" (linear only), "samples", "segments",
     "mc_segments", "tau", "tau_max"}``.
     """
     from lamsa.core.rod_cost import RESOLVED_SEGMENTS, resolved_cost, run_cost
@@ -306,6 +316,8 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
            "samples": 0, "segments": list(RESOLVED_SEGMENTS),
            "mc_segments": ROD_MC_SEGMENTS, "tau": tau, "tau_max": tau}
     if chosen != "nonlinear":
+        out["answer_s"] = linear_protocol_cost(groups, device.protocol)
+        out["seconds"] = out["answer_s"]
         # the linear Monte Carlo: a column solve per distinct (tau, H) of the draws; at
         # tau = 0 each a filtered series of ~8 s CPU (fuzz finding, issue 17: 1000 default
         # samples of an uncertain damping ran for hours).  One device without ± drawn n times
@@ -318,7 +330,7 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
             out["monte_carlo_s"] = linear_monte_carlo_cost(g, device.protocol)
             out["samples"] = n
             out["tau_max"] = max(tau, float(np.max(g["tau"])))
-            out["seconds"] = out["monte_carlo_s"]
+            out["seconds"] += out["monte_carlo_s"]
         return out
     out["ladder_s"] = resolved_cost(tau)
     n = samples if samples > 0 else (DEFAULT_ROD_SAMPLES if device.has_uncertainty else 0)
@@ -336,6 +348,23 @@ def predict_cost(device, model: str = "auto", samples: int = 0, seed: int | None
         out["tau_max"] = max(tau, float(np.max(taus)))
     out["seconds"] = out["ladder_s"] + out["monte_carlo_s"]
     return out
+
+
+def linear_protocol_cost(groups: dict, protocol: str) -> float:
+    """Modelled CPU seconds of :func:`linear_answer` under a linear or cosine release (0 for
+    the exponential and the step, which take milliseconds): the search's evaluation budget
+    ``LINEAR_PROTOCOL_MAX_EVALS`` plus the peak-power samples, each over the converged
+    series' modes at ``PROTOCOL_EVAL_S_PER_MODE``.  Beyond the paper (docs/limits.md); the
+    series is built (its mode count) but nothing is solved."""
+    if protocol in ("exponential", "step"):
+        return 0.0
+    from lamsa.core.shell.protocols import _as_protocol, _series
+
+    tau = float(groups["tau"])
+    series = _series(float(groups["beta"]), tau, float(groups["damping"]),
+                     _as_protocol(protocol, tau), SIGN, "converged", 1e-8)
+    evals = LINEAR_PROTOCOL_MAX_EVALS + 2 * 512 + PEAK_POWER_POINTS  # + first_zero's block
+    return float(evals * series.n_max * PROTOCOL_EVAL_S_PER_MODE)
 
 
 def linear_monte_carlo_cost(g: dict, protocol: str) -> float:
@@ -365,6 +394,12 @@ def check_predict_cost(cost: dict, limit: float, name: str = "max_cost") -> None
     paper (docs/limits.md)."""
     if cost["seconds"] <= limit:
         return
+    if cost["model"] != "nonlinear" and cost.get("answer_s", 0.0) > limit:
+        raise DeviceError(
+            f"the linear model's answer under this release is estimated at up to "
+            f"{cost['answer_s']:.3g} s of computing (its converged modal series; "
+            f"LINEAR_PROTOCOL_MAX_EVALS evaluations of R), over the limit {name} {limit:g} s "
+            f"(docs/limits.md); use the exponential release, or raise {name}")
     if cost["model"] != "nonlinear":
         what = (" of an instantaneous release (tau = 0: each distinct damping a filtered "
                 "column solve)" if cost["tau_max"] == 0.0 else "")
