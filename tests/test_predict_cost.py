@@ -224,3 +224,14 @@ def test_linear_answer_under_a_cosine_release_is_costed(tmp_path, capsys, monkey
     # the exponential release is milliseconds: not costed
     assert U.linear_protocol_cost({"beta": 10.0, "tau": 0.01, "damping": 0.1},
                                   "exponential") == 0.0
+
+
+def test_linear_protocol_cost_of_an_instantaneous_release(tmp_path, capsys):
+    # a cosine device with release_time 0 is the step (jump(), milliseconds): the cost
+    # model must not build the protocol series, which has no truncation bound at tau = 0
+    from lamsa.cli import main
+
+    path = tmp_path / "d.toml"
+    path.write_text(_COSINE_DEVICE.replace('"0.5 ms"', '"0 ms"'))
+    assert main(["predict", str(path), "--max-cost", "1", "--json", "--quiet"]) == 0
+    assert json.loads(capsys.readouterr().out)["model"] == "linear"

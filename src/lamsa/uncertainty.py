@@ -361,8 +361,11 @@ def linear_protocol_cost(groups: dict, protocol: str) -> float:
     from lamsa.core.shell.protocols import _as_protocol, _series
 
     tau = float(groups["tau"])
-    series = _series(float(groups["beta"]), tau, float(groups["damping"]),
-                     _as_protocol(protocol, tau), SIGN, "converged", 1e-8)
+    prot = _as_protocol(protocol, tau)
+    if prot.kind == "step":  # tau = 0: jump_protocol hands it to jump(), milliseconds
+        return 0.0
+    series = _series(float(groups["beta"]), tau, float(groups["damping"]), prot, SIGN,
+                     "converged", 1e-8)
     evals = LINEAR_PROTOCOL_MAX_EVALS + 2 * 512 + PEAK_POWER_POINTS  # + first_zero's block
     return float(evals * series.n_max * PROTOCOL_EVAL_S_PER_MODE)
 
